@@ -1,0 +1,34 @@
+# The solver library: everything but the CLI. Physics modules and I/O, no verification code.
+add_library(sphfdem_solver
+  core/error.cpp
+  core/state_hash.cpp
+  core/fixed_order_sum.cpp
+  core/random.cpp
+  core/threads.cpp
+  core/progress.cpp
+  ${SPHFDEM_BUILD_INFO_CPP}
+  scene/parameter.cpp
+  scene/scene.cpp
+  scene/scene_reader.cpp
+  sph/eos_us_up.cpp
+  fdem/spring_mass.cpp
+  fdem/lumped_bar.cpp
+  time/central_difference.cpp
+  io/atomic_file.cpp
+  io/csv_series.cpp
+  io/hdf5_snapshot.cpp
+  io/json_file.cpp
+  model/model.cpp
+)
+add_dependencies(sphfdem_solver sphfdem_build_info)
+target_include_directories(sphfdem_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(sphfdem_solver SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
+target_compile_options(sphfdem_solver PRIVATE ${SPHFDEM_WARNINGS})
+target_link_libraries(sphfdem_solver
+  PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX GSL::gsl
+  PRIVATE tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES})
+
+add_executable(sphfdem app/main.cpp)
+target_compile_options(sphfdem PRIVATE ${SPHFDEM_WARNINGS})
+target_compile_definitions(sphfdem PRIVATE SPHFDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(sphfdem PRIVATE sphfdem_verification sphfdem_solver CLI11::CLI11)

@@ -1,0 +1,265 @@
+#include "model/model.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "core/random.hpp"
+#include "core/state_hash.hpp"
+#include "core/threads.hpp"
+#include "fdem/lumped_bar.hpp"
+#include "fdem/spring_mass.hpp"
+#include "io/csv_series.hpp"
+#include "io/hdf5_snapshot.hpp"
+#include "io/json_file.hpp"
+#include "time/central_difference.hpp"
+
+namespace sphfdem {
+
+namespace {
+
+std::vector<double> bar_initial_field(const Scene& scene, const LumpedBar& bar) {
+  const BarParams& p = *scene.bar;
+  const std::size_t nodes = bar.dof_count();
+  std::vector<double> u(nodes, 0.0);
+  if (p.initial_displacement == "random") {
+    Random rng(static_cast<std::uint64_t>(p.seed));
+    for (std::size_t i = 0; i < nodes; ++i) u[i] = rng.uniform(-p.amplitude, p.amplitude);
+  } else if (p.initial_displacement == "first_mode") {
+    const bool left = bar.params().fix_left, right = bar.params().fix_right;
+    for (std::size_t i = 0; i < nodes; ++i) {
+      const double s = static_cast<double>(i) / static_cast<double>(nodes - 1);  // x / L
+      const double pi = std::numbers::pi;
+      if (left && right) u[i] = std::sin(pi * s);
+      else if (left) u[i] = std::sin(0.5 * pi * s);
+      else if (right) u[i] = std::cos(0.5 * pi * s);
+      else u[i] = std::cos(pi * s);
+      u[i] *= p.amplitude;
+    }
+  } else {
+    const CsvTable table = read_csv(p.initial_file);
+    const std::vector<double> values = table.values("displacement");
+    SPHFDEM_REQUIRE(input, values.size() == nodes,
+                    scene.where("bar.initial_file") << "[bar] initial_file = \"" << p.initial_file << "\" has "
+                                                    << values.size() << " displacements; the bar has " << nodes
+                                                    << " nodes (elements + 1)");
+    for (std::size_t i = 0; i < nodes; ++i) {
+      SPHFDEM_REQUIRE(input, std::isfinite(values[i]) && std::fabs(values[i]) < scene.run.displacement_limit,
+                      p.initial_file << ": displacement of node " << i << " is " << values[i]
+                                     << "; allowed: finite and below [run] displacement_limit");
+      u[i] = values[i];
+    }
+  }
+  for (std::size_t i = 0; i < nodes; ++i) {
+    if (bar.is_fixed(i)) u[i] = 0.0;  // fixed nodes do not move
+  }
+  return u;
+}
+
+std::vector<std::string> series_columns() {
+  return {"time [s]", "probe_displacement [m]", "probe_velocity [m/s]", "max_abs_displacement [m]",
+          "kinetic_energy [J]", "strain_energy [J]", "total_energy [J]"};
+}
+
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::fabs(x));
+  return m;
+}
+
+}  // namespace
+
+Model build_model(const Scene& scene) {
+  Model m;
+  if (scene.spring_mass) {
+    m.kind = "spring_mass";
+    const SpringMassParams& p = *scene.spring_mass;
+    m.system = std::make_unique<SpringMass>(p.mass, p.stiffness);
+    m.u0 = {p.initial_displacement};
+    m.v0 = {p.initial_velocity};
+  } else if (scene.bar) {
+    m.kind = "bar";
+    const BarParams& p = *scene.bar;
+    LumpedBarParams bp{p.length, p.area, p.density, p.youngs_modulus, p.elements,
+                       p.fixed_end == "left" || p.fixed_end == "both",
+                       p.fixed_end == "right" || p.fixed_end == "both"};
+    auto bar = std::make_unique<LumpedBar>(bp);
+    m.u0 = bar_initial_field(scene, *bar);
+    m.v0.assign(bar->dof_count(), 0.0);
+    m.system = std::move(bar);
+  } else {
+    SPHFDEM_FAIL(input, scene.file.string() << ": nothing to simulate");
+  }
+  m.stable_step = m.system->stable_step();
+  if (scene.run.dt > 0.0) {
+    SPHFDEM_REQUIRE(input, scene.run.allow_unstable_dt || scene.run.dt <= m.stable_step,
+                    scene.where("run.dt") << "[run] dt = " << scene.run.dt << " s exceeds the stable-step estimate "
+                                          << m.stable_step << " s (Eq. 32) of this " << m.kind
+                                          << "; allowed: <= " << m.stable_step
+                                          << " s, or 0 for automatic, or set allow_unstable_dt = true");
+    m.dt = scene.run.dt;
+  } else {
+    m.dt = scene.run.dt_safety * m.stable_step;
+  }
+  const double n = std::ceil(scene.run.end_time / m.dt - 1e-9);
+  SPHFDEM_REQUIRE(input, n <= static_cast<double>(scene.run.max_steps),
+                  scene.where("run.end_time") << "[run] end_time = " << scene.run.end_time << " s needs " << n
+                                              << " steps of " << m.dt << " s, more than [run] max_steps = "
+                                              << scene.run.max_steps);
+  m.steps = static_cast<long>(n);
+  return m;
+}
+
+void print_scene(const Scene& scene, std::FILE* out) {
+  std::fprintf(out, "# scene %s (every option, defaults filled in)\n", scene.file.string().c_str());
+  for (const auto& [section, keys] : scene.echo.items()) {
+    std::fprintf(out, "[%s]\n", section.c_str());
+    for (const auto& [key, value] : keys.items()) {
+      std::fprintf(out, "  %s = %s\n", key.c_str(), value.dump().c_str());
+    }
+  }
+}
+
+RunSummary run_scene(const Scene& scene, const RunOptions& options) {
+  const auto t_start = std::chrono::steady_clock::now();
+  // 1. Build the model: every input error surfaces here, before anything is written.
+  Model model = build_model(scene);
+  if (options.dt_override > 0.0) {
+    model.dt = options.dt_override;
+    model.steps = static_cast<long>(std::ceil(scene.run.end_time / model.dt - 1e-9));
+  }
+  ThreadScope threads(options.threads >= 0 ? options.threads : static_cast<int>(scene.run.threads));
+
+  // 2. Say what will be run.
+  if (!options.quiet && options.log != nullptr) {
+    print_scene(scene, options.log);
+    std::fprintf(options.log, "# model %s: %zu degrees of freedom, stable step %.6e s, dt %.6e s, %ld steps, %d threads\n",
+                 model.kind.c_str(), model.system->dof_count(), model.stable_step, model.dt, model.steps,
+                 threads.count());
+  }
+
+  // 3. Outputs.
+  std::filesystem::create_directories(options.out_dir);
+  CsvSeriesWriter series(options.out_dir / "series.csv", series_columns());
+  std::unique_ptr<SnapshotWriter> snapshots;
+  if (scene.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(options.out_dir / "snapshots");
+
+  const MechanicalSystem& system = *model.system;
+  CentralDifference integrator(system, model.u0, model.v0, model.dt);
+  const std::size_t probe = system.probe_dof();
+
+  auto sample = [&](const std::vector<double>& u, const std::vector<double>& v, double t, double kinetic) {
+    const double strain = system.strain_energy(u);
+    series.row({t, u[probe], v[probe], max_abs(u), kinetic, strain, kinetic + strain});
+  };
+  auto snapshot = [&](long step, double t, const std::vector<double>& u, const std::vector<double>& v) {
+    if (snapshots) snapshots->write(step, t, system.mesh_fields(u, v));
+  };
+
+  const double series_dt = scene.output.series_interval;
+  const double snap_dt = scene.output.snapshot_interval;
+  long next_series = 1, next_snap = 1;
+  {
+    const std::vector<double> v = integrator.velocity();
+    sample(integrator.displacement(), v, 0.0, integrator.kinetic_energy());
+    snapshot(0, 0.0, integrator.displacement(), v);
+  }
+
+  // 4. The time loop.
+  Progress progress(scene.run.end_time, options.log, options.quiet);
+  IntegratorState last_good;
+  RunSummary summary;
+  summary.status = "completed";
+  const double limit = scene.run.displacement_limit;
+  const auto t_loop = std::chrono::steady_clock::now();
+  while (integrator.step_index() < model.steps) {
+    integrator.save(last_good);
+    integrator.step();
+    const double t = integrator.time();
+    // Health: every displacement and acceleration finite and displacement within the limit.
+    const auto& u = integrator.displacement();
+    const auto& a = integrator.acceleration();
+    std::size_t bad = u.size();
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      if (!std::isfinite(u[i]) || !std::isfinite(a[i]) || std::fabs(u[i]) > limit) {
+        bad = i;
+        break;
+      }
+    }
+    if (bad < u.size()) {
+      summary.status = "unstable";
+      char msg[512];
+      std::snprintf(msg, sizeof msg,
+                    "run became unstable at step %ld, t = %.9g s: %s has displacement %.6g m and acceleration "
+                    "%.6g m/s^2 (limit %.6g m, [run] displacement_limit); dt = %.6g s against the stable-step "
+                    "estimate %.6g s; last good state (step %ld) written",
+                    integrator.step_index(), t, system.dof_name(bad).c_str(), u[bad], a[bad], limit, model.dt,
+                    model.stable_step, last_good.step);
+      summary.message = msg;
+      const double t_good = static_cast<double>(last_good.step) * model.dt;
+      snapshot(last_good.step, t_good, last_good.u, integrator.velocity(last_good));
+      break;
+    }
+    const bool final_step = integrator.step_index() == model.steps;
+    if (series_dt <= 0.0 || t >= static_cast<double>(next_series) * series_dt * (1.0 - 1e-12) || final_step) {
+      sample(u, integrator.velocity(), t, integrator.kinetic_energy());
+      if (series_dt > 0.0) next_series = static_cast<long>(std::floor(t / series_dt * (1.0 + 1e-12))) + 1;
+    }
+    if (final_step) {
+      snapshot(integrator.step_index(), t, u, integrator.velocity());
+    } else if (snap_dt > 0.0 && t >= static_cast<double>(next_snap) * snap_dt * (1.0 - 1e-12)) {
+      snapshot(integrator.step_index(), t, u, integrator.velocity());
+      next_snap = static_cast<long>(std::floor(t / snap_dt * (1.0 + 1e-12))) + 1;
+    }
+    progress.update(integrator.step_index(), t, model.dt);
+  }
+  const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
+  series.commit();
+
+  // 5. The record of the run. The hash covers the final (or last good) state exactly.
+  const bool unstable = summary.status == "unstable";
+  const std::vector<double>& u_final = unstable ? last_good.u : integrator.displacement();
+  const std::vector<double> v_final = unstable ? integrator.velocity(last_good) : integrator.velocity();
+  const long steps_done = unstable ? last_good.step : integrator.step_index();
+  StateHash hash;
+  hash.add(u_final);
+  hash.add(v_final);
+  const std::int64_t step64 = steps_done;
+  hash.add(std::span<const std::int64_t>(&step64, 1));
+
+  summary.steps = steps_done;
+  summary.time = static_cast<double>(steps_done) * model.dt;
+  summary.dt = model.dt;
+  summary.stable_step = model.stable_step;
+  summary.threads = threads.count();
+  summary.state_hash = hash.hex();
+  summary.out_dir = options.out_dir;
+  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  if (!unstable) progress.finish(steps_done, summary.time);
+
+  nlohmann::json outputs = {"series.csv"};
+  if (snapshots) outputs.push_back("snapshots/snapshots.xdmf");
+  summary.record = {{"program", program_info()},
+                    {"scene_file", std::filesystem::absolute(scene.file).string()},
+                    {"scene", scene.echo},
+                    {"model", model.kind},
+                    {"degrees_of_freedom", system.dof_count()},
+                    {"status", summary.status},
+                    {"message", summary.message},
+                    {"threads", summary.threads},
+                    {"dt", model.dt},
+                    {"stable_step_estimate", model.stable_step},
+                    {"steps", summary.steps},
+                    {"time", summary.time},
+                    {"wall_s", summary.wall_s},
+                    {"stepping_s", loop_s},
+                    {"state_hash", summary.state_hash},
+                    {"outputs", outputs}};
+  write_json(options.out_dir / "run.json", summary.record);
+  if (unstable) SPHFDEM_FAIL(instability, summary.message);
+  return summary;
+}
+
+}  // namespace sphfdem

@@ -1,0 +1,59 @@
+#pragma once
+// Builds, from a validated Scene, only the modules the scene needs, and runs the time loop:
+// scene -> model -> loop -> observers -> outputs (DESIGN.md §2).
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene/scene.hpp"
+#include "time/mechanical_system.hpp"
+
+namespace sphfdem {
+
+struct Model {
+  std::string kind;  // "spring_mass" or "bar"
+  std::unique_ptr<MechanicalSystem> system;
+  std::vector<double> u0, v0;
+  double stable_step = 0.0;  // estimate before the safety factor [s]
+  double dt = 0.0;           // the step the run takes [s]
+  long steps = 0;            // steps to reach end_time
+};
+
+// Throws Error(input) for combinations that only the built model can see (a fixed dt above
+// the stable estimate, an initial-field file of the wrong length, too many steps).
+Model build_model(const Scene& scene);
+
+struct RunOptions {
+  std::filesystem::path out_dir;  // where outputs go; created only after the model is built
+  int threads = -1;               // < 0: the scene's [run] threads
+  bool quiet = false;             // no option listing and no progress
+  std::FILE* log = stderr;
+  double dt_override = 0.0;       // > 0: take this step regardless of the scene (checks only)
+};
+
+struct RunSummary {
+  std::string status;  // "completed" or "unstable"
+  std::string message;
+  long steps = 0;
+  double time = 0.0;
+  double dt = 0.0;
+  double stable_step = 0.0;
+  int threads = 0;
+  double wall_s = 0.0;
+  std::string state_hash;
+  std::filesystem::path out_dir;
+  nlohmann::json record;  // the content of run.json
+};
+
+// Runs a scene to its end time. An unstable run writes its last good state and run.json and
+// then throws Error(instability) naming the step, time and degree of freedom that went bad.
+RunSummary run_scene(const Scene& scene, const RunOptions& options);
+
+// Prints every option of the scene (defaults filled in), so that a log reproduces the run.
+void print_scene(const Scene& scene, std::FILE* out);
+
+}  // namespace sphfdem

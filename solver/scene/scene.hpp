@@ -1,0 +1,89 @@
+#pragma once
+// The typed, validated scene: what a run is told. Sections that a scene leaves out are absent
+// (std::nullopt), and the model builds nothing for them ("skip what a scene does not need").
+// Every key is declared once, in scene.cpp, with unit, range, default and doc.
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scene/parameter.hpp"
+
+namespace sphfdem {
+
+struct RunParams {
+  std::string name;
+  double end_time = 0.0;
+  double dt = 0.0;
+  double dt_safety = 0.9;
+  bool allow_unstable_dt = false;
+  long threads = 0;
+  long max_steps = 0;
+  double displacement_limit = 0.0;
+};
+
+struct OutputParams {
+  double series_interval = 0.0;
+  double snapshot_interval = 0.0;
+  bool snapshots = true;
+};
+
+struct SpringMassParams {
+  double mass = 0.0;
+  double stiffness = 0.0;
+  double initial_displacement = 0.0;
+  double initial_velocity = 0.0;
+};
+
+struct BarParams {
+  double length = 0.0;
+  double area = 0.0;
+  double density = 0.0;
+  double youngs_modulus = 0.0;
+  long elements = 0;
+  std::string fixed_end;
+  std::string initial_displacement;
+  double amplitude = 0.0;
+  long seed = 0;
+  std::string initial_file;
+};
+
+struct MaterialParams {
+  std::string eos;
+  double reference_density = 0.0;
+  double sound_speed = 0.0;
+  double us_up_slope = 0.0;
+  double gruneisen_gamma0 = 0.0;
+};
+
+struct Scene {
+  std::filesystem::path file;  // where it was read from
+  RunParams run;
+  OutputParams output;
+  std::optional<SpringMassParams> spring_mass;
+  std::optional<BarParams> bar;
+  std::optional<MaterialParams> material;
+  std::map<std::string, int> lines;  // "section.key" and "section" -> source line
+  nlohmann::json echo;               // every key of every present section, defaults filled in
+
+  // "file:line: " for a key, for messages about combinations of keys.
+  std::string where(const std::string& section_key) const;
+};
+
+// The schema of every section, in the order `sphfdem schema` prints them.
+std::vector<SectionSchema> scene_schema();
+
+// How a scene is used: a run needs something to simulate; a material-only file serves checks
+// that evaluate a material model directly.
+enum class SceneUse { run, material_only };
+
+// Reads, type-checks and validates a scene file. Throws Error(ErrorKind::input) with
+// "file:line: [section] key = value: problem; allowed: ..." for any bad input.
+Scene read_scene(const std::filesystem::path& file, SceneUse use = SceneUse::run);
+Scene read_scene_string(const std::string& text, const std::filesystem::path& pretend_file,
+                        SceneUse use = SceneUse::run);
+
+}  // namespace sphfdem

@@ -1,0 +1,12 @@
+#pragma once
+// The bindings of each scene section (internal to scene/).
+#include "scene/parameter.hpp"
+#include "scene/scene.hpp"
+
+namespace sphfdem {
+const SectionBinding<RunParams>& run_binding();
+const SectionBinding<OutputParams>& output_binding();
+const SectionBinding<SpringMassParams>& spring_mass_binding();
+const SectionBinding<BarParams>& bar_binding();
+const SectionBinding<MaterialParams>& material_binding();
+}  // namespace sphfdem

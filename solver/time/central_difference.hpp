@@ -1,0 +1,51 @@
+#pragma once
+// Explicit central-difference integration, Bao et al. 2023 Eq. 28-31, in kick-drift form:
+//   a_n = M^-1 f(u_n)
+//   v_{n+1/2} = v_{n-1/2} + (dt_{n+1} + dt_n)/2 a_n      (Eq. 30)
+//   u_{n+1}   = u_n + dt_{n+1} v_{n+1/2}                 (Eq. 31)
+// started, as Abaqus does, with v_{1/2} = v_0 + dt/2 a_0. Time is t = n dt for a fixed step,
+// never accumulated, so it does not drift with the step count (DESIGN.md §3).
+#include <vector>
+
+#include "time/mechanical_system.hpp"
+
+namespace sphfdem {
+
+// A copy of the integrator's state, kept so that the last good state can be written when a
+// step goes bad. Saving into an existing one reuses its storage: no allocation per step.
+struct IntegratorState {
+  long step = 0;
+  std::vector<double> u, v_half, a;
+};
+
+class CentralDifference {
+ public:
+  CentralDifference(const MechanicalSystem& system, std::vector<double> u0, std::vector<double> v0,
+                    double dt);
+
+  void step();
+
+  long step_index() const { return step_; }
+  double time() const { return static_cast<double>(step_) * dt_; }
+  double dt() const { return dt_; }
+  const std::vector<double>& displacement() const { return u_; }
+  const std::vector<double>& acceleration() const { return a_; }
+  // Velocity at the current (integer) step, v_n = v_{n-1/2} + dt/2 a_n.
+  std::vector<double> velocity() const;
+  double kinetic_energy() const;
+
+  // Restores a state saved from displacement() and velocity() at step n.
+  void restore(long step, const std::vector<double>& u, const std::vector<double>& v);
+  void save(IntegratorState& state) const;
+  // Velocity v_n of a saved state.
+  std::vector<double> velocity(const IntegratorState& state) const;
+
+ private:
+  void accelerations();
+  const MechanicalSystem& system_;
+  double dt_;
+  long step_ = 0;
+  std::vector<double> u_, v_half_, a_, f_;
+};
+
+}  // namespace sphfdem

@@ -1,0 +1,44 @@
+#pragma once
+// What the central-difference integrator needs of a structure: lumped masses, forces at a
+// displacement, and a stable-step estimate. Structures (springs, bars, tetrahedral blocks)
+// implement it; the integrator knows nothing else about them.
+#include <cstddef>
+#include <span>
+#include <string>
+#include <vector>
+
+namespace sphfdem {
+
+// A mesh view for snapshots: node coordinates (3 per node), cells of one XDMF topology type
+// (Polyline for bars and springs, Tetrahedron for blocks, Polyvertex for particles), fields.
+struct MeshFields {
+  std::vector<double> positions;          // x, y, z per node [m]
+  std::string topology = "Polyline";      // XDMF TopologyType
+  int nodes_per_cell = 2;
+  std::vector<long> cells;                // nodes_per_cell node indices per cell
+  std::vector<std::pair<std::string, std::vector<double>>> node_fields;
+  std::vector<std::pair<std::string, std::vector<double>>> element_fields;
+};
+
+class MechanicalSystem {
+ public:
+  virtual ~MechanicalSystem() = default;
+  virtual std::size_t dof_count() const = 0;
+  // Inverse lumped mass per degree of freedom [1/kg]; 0 marks a fixed degree of freedom.
+  virtual std::span<const double> inverse_mass() const = 0;
+  // Net force per degree of freedom [N] at displacement u (gather form: each entry written by
+  // one thread in a fixed order, so the result is independent of the thread count).
+  virtual void forces(std::span<const double> u, std::span<double> f) const = 0;
+  // Stable-step estimate [s] before any safety factor (Eq. 32 and its spring analogue).
+  virtual double stable_step() const = 0;
+  // Elastic energy stored at displacement u [J].
+  virtual double strain_energy(std::span<const double> u) const = 0;
+  // Human-readable name of a degree of freedom, for error messages ("node 12").
+  virtual std::string dof_name(std::size_t dof) const = 0;
+  // Nodes, elements and fields at state (u, v), for snapshots.
+  virtual MeshFields mesh_fields(std::span<const double> u, std::span<const double> v) const = 0;
+  // The degree of freedom whose displacement the time series follows (e.g. a bar's free tip).
+  virtual std::size_t probe_dof() const = 0;
+};
+
+}  // namespace sphfdem

@@ -1,0 +1,85 @@
+include(GoogleTest)
+
+# --- unit: GoogleTest, one file per solver module ------------------------------------------
+add_executable(sphfdem_unit_tests
+  test_core.cpp
+  test_scene_reader.cpp
+  test_eos_us_up.cpp
+  test_central_difference.cpp
+  test_io.cpp
+  test_harness.cpp
+)
+target_compile_options(sphfdem_unit_tests PRIVATE ${SPHFDEM_WARNINGS})
+target_compile_definitions(sphfdem_unit_tests PRIVATE SPHFDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(sphfdem_unit_tests PRIVATE sphfdem_verification sphfdem_solver GTest::gtest_main)
+gtest_discover_tests(sphfdem_unit_tests PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+
+# Thread-count determinism runs alone: two threaded processes on two cores time-slice each
+# other's parallel regions and crawl (the results would still agree, but slowly).
+add_executable(sphfdem_determinism_tests test_determinism.cpp)
+target_compile_options(sphfdem_determinism_tests PRIVATE ${SPHFDEM_WARNINGS})
+target_compile_definitions(sphfdem_determinism_tests PRIVATE SPHFDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(sphfdem_determinism_tests PRIVATE sphfdem_solver GTest::gtest_main)
+gtest_discover_tests(sphfdem_determinism_tests PROPERTIES LABELS "unit;regression" RUN_SERIAL TRUE DISCOVERY_TIMEOUT 60)
+
+set(SPHFDEM_BIN $<TARGET_FILE:sphfdem>)
+set(CLI_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/cli/expect_exit.cmake)
+set(CLI_OUT ${CMAKE_BINARY_DIR}/cli-tests)
+
+# --- unit: the command line's contracts (DESIGN.md §5) --------------------------------------
+add_test(NAME cli_bad_key_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/bad_unknown_key.toml;--out;${CLI_OUT}/bad_key"
+          -DEXIT=2 "-DCONTAINS=bad_unknown_key.toml:9:;elemnts;did you mean \"elements\"" "-DABSENT=${CLI_OUT}/bad_key"
+          "-DCLEAN=${CLI_OUT}/bad_key" -P ${CLI_SCRIPT})
+add_test(NAME cli_bad_range_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/bad_range.toml;--out;${CLI_OUT}/bad_range"
+          -DEXIT=2 "-DCONTAINS=bad_range.toml:7:;stiffness = -5;out of range;> 0" "-DABSENT=${CLI_OUT}/bad_range"
+          "-DCLEAN=${CLI_OUT}/bad_range" -P ${CLI_SCRIPT})
+add_test(NAME cli_missing_scene_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;no_such_scene.toml;--out;${CLI_OUT}/missing"
+          -DEXIT=2 "-DCONTAINS=no_such_scene.toml" "-DABSENT=${CLI_OUT}/missing" -P ${CLI_SCRIPT})
+add_test(NAME cli_bad_option_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;x.toml;--threads;-3" -DEXIT=2 -P ${CLI_SCRIPT})
+add_test(NAME cli_unstable_exit_3
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/unstable_spring.toml;--out;${CLI_OUT}/unstable"
+          -DEXIT=3 "-DCONTAINS=became unstable at step;mass (x);last good state"
+          "-DPRESENT=${CLI_OUT}/unstable/run.json;${CLI_OUT}/unstable/snapshots/snapshots.xdmf;${CLI_OUT}/unstable/series.csv"
+          "-DCLEAN=${CLI_OUT}/unstable" -P ${CLI_SCRIPT})
+add_test(NAME cli_run_example
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_SOURCE_DIR}/examples/bar_wave.toml;--out;${CLI_OUT}/example"
+          -DEXIT=0 "-DCONTAINS=[bar];youngs_modulus = 200000000000.0;state hash"
+          "-DPRESENT=${CLI_OUT}/example/run.json;${CLI_OUT}/example/series.csv;${CLI_OUT}/example/snapshots/snapshots.xdmf"
+          "-DCLEAN=${CLI_OUT}/example" -P ${CLI_SCRIPT})
+add_test(NAME cli_schema
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};schema" -DEXIT=0
+          "-DCONTAINS=[run];end_time;youngs_modulus;Pa;kg/m^3;(required)" -P ${CLI_SCRIPT})
+add_test(NAME cli_version
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};--version" -DEXIT=0
+          "-DCONTAINS=git revision;compiler;build type;flags" -P ${CLI_SCRIPT})
+add_test(NAME cli_unknown_case_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};verify;no_such_case;--reports;${CLI_OUT}/reports_x" -DEXIT=2
+          "-DCONTAINS=unknown verification case" -P ${CLI_SCRIPT})
+set_tests_properties(cli_bad_key_exit_2 cli_bad_range_exit_2 cli_missing_scene_exit_2 cli_bad_option_exit_2
+  cli_unstable_exit_3 cli_run_example cli_schema cli_version cli_unknown_case_exit_2 PROPERTIES LABELS unit)
+
+add_test(NAME determinism_threads_cli
+  COMMAND ${CMAKE_COMMAND} -DSPHFDEM=${SPHFDEM_BIN}
+          -DSCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/determinism_bar.toml
+          -DOUT=${CLI_OUT}/determinism -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/same_hash.cmake)
+set_tests_properties(determinism_threads_cli PROPERTIES LABELS "unit;regression" RUN_SERIAL TRUE)
+
+# --- verification: one ctest per case, failing when its gate fails --------------------------
+# --- regression: its series against the blessed reference in reference_data/<case>/ --------
+set(SPHFDEM_CASES hugoniot_eos central_difference_stability)
+foreach(case IN LISTS SPHFDEM_CASES)
+  add_test(NAME verify_${case}
+    COMMAND ${SPHFDEM_BIN} verify ${case} --reports ${CMAKE_BINARY_DIR}/ctest-reports/${case})
+  set_tests_properties(verify_${case} PROPERTIES LABELS verification FIXTURES_SETUP outputs_${case} TIMEOUT 900
+                       RUN_SERIAL TRUE)
+  if(EXISTS ${CMAKE_SOURCE_DIR}/reference_data/${case}/regression/BLESSED.json)
+    add_test(NAME regression_${case}
+      COMMAND ${SPHFDEM_BIN} compare ${CMAKE_BINARY_DIR}/ctest-reports/${case}/${case}/regression
+              ${CMAKE_SOURCE_DIR}/reference_data/${case}/regression)
+    set_tests_properties(regression_${case} PROPERTIES LABELS regression FIXTURES_REQUIRED outputs_${case})
+  endif()
+endforeach()

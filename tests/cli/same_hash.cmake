@@ -1,0 +1,27 @@
+# Runs one scene on 1 thread, on 2 threads and on 2 threads again through the CLI, and
+# demands the same state_hash in all three run.json files (DESIGN.md §4).
+#   -DSPHFDEM=path -DSCENE=path -DOUT=folder
+set(hashes "")
+foreach(run IN ITEMS "1;a" "2;b" "2;c")
+  list(GET run 0 threads)
+  list(GET run 1 tag)
+  file(REMOVE_RECURSE ${OUT}/${tag})
+  execute_process(COMMAND ${SPHFDEM} run ${SCENE} --quiet --threads ${threads} --out ${OUT}/${tag}
+                  RESULT_VARIABLE rc OUTPUT_VARIABLE o ERROR_VARIABLE e)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "run on ${threads} threads failed (${rc}): ${o}${e}")
+  endif()
+  file(READ ${OUT}/${tag}/run.json json)
+  string(JSON hash GET "${json}" state_hash)
+  string(JSON used GET "${json}" threads)
+  if(NOT used EQUAL threads)
+    message(FATAL_ERROR "asked for ${threads} threads, run.json says ${used}")
+  endif()
+  message(STATUS "${threads} thread(s): state_hash ${hash}")
+  list(APPEND hashes ${hash})
+endforeach()
+list(REMOVE_DUPLICATES hashes)
+list(LENGTH hashes n)
+if(NOT n EQUAL 1)
+  message(FATAL_ERROR "state hashes differ: ${hashes}")
+endif()

@@ -1,0 +1,32 @@
+// DESIGN.md §4: the same scene and build give bit-identical results on any thread count, and
+// on repeated runs. The 20000-element bar of tests/data is large enough to run threaded.
+#include <gtest/gtest.h>
+
+#include "model/model.hpp"
+#include "scene/scene.hpp"
+#include "test_support.hpp"
+
+namespace sphfdem {
+namespace {
+
+std::string run_hash(const Scene& scene, int threads, const std::filesystem::path& out) {
+  RunOptions o;
+  o.out_dir = out;
+  o.threads = threads;
+  o.quiet = true;
+  return run_scene(scene, o).state_hash;
+}
+
+TEST(Determinism, SameStateHashOnOneAndTwoThreadsAndOnRepeat) {
+  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "tests" / "data" / "determinism_bar.toml");
+  test::TempDir dir("det");
+  const std::string one = run_hash(scene, 1, dir / "t1");
+  const std::string two = run_hash(scene, 2, dir / "t2");
+  const std::string again = run_hash(scene, 2, dir / "t2b");
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(two, again);
+  EXPECT_EQ(test::read_file(dir / "t1" / "series.csv"), test::read_file(dir / "t2" / "series.csv"));
+}
+
+}  // namespace
+}  // namespace sphfdem

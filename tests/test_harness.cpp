@@ -1,0 +1,149 @@
+// The harness: metric gates, result.json in the schema of DESIGN.md §5, summary and report,
+// compare with tolerances, and bless recording why.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <set>
+
+#include "core/error.hpp"
+#include "harness/case.hpp"
+#include "harness/compare.hpp"
+#include "harness/report.hpp"
+#include "io/csv_series.hpp"
+#include "io/json_file.hpp"
+#include "test_support.hpp"
+
+namespace sphfdem::verification {
+namespace {
+
+Metric metric(const std::string& kind, double value, double reference, double tolerance, double hi = 0.0) {
+  Metric m;
+  m.name = "m";
+  m.kind = kind;
+  m.value = value;
+  m.reference = reference;
+  m.reference_hi = hi;
+  m.tolerance = tolerance;
+  return gate(m);
+}
+
+TEST(Gate, EveryKind) {
+  EXPECT_TRUE(metric("max", 0.5, 0, 1).pass);
+  EXPECT_FALSE(metric("max", 1.5, 0, 1).pass);
+  EXPECT_TRUE(metric("min", 12, 0, 10).pass);
+  EXPECT_FALSE(metric("min", 9, 0, 10).pass);
+  EXPECT_TRUE(metric("rel", 101, 100, 0.02).pass);
+  EXPECT_FALSE(metric("rel", 103, 100, 0.02).pass);
+  EXPECT_TRUE(metric("abs", 1.05, 1, 0.1).pass);
+  EXPECT_FALSE(metric("abs", 1.2, 1, 0.1).pass);
+  EXPECT_TRUE(metric("range", 190, 168.9, 0, 212.7).pass);
+  EXPECT_FALSE(metric("range", 234, 168.9, 0, 212.7).pass);
+  EXPECT_FALSE(metric("max", NAN, 0, 1).pass);  // a NaN never passes
+  EXPECT_FALSE(metric("unknown", 0, 0, 1).pass);
+}
+
+TEST(ResultJson, FollowsTheDesignSchemaAndFeedsTheReport) {
+  test::TempDir dir("result");
+  CaseContext ctx;
+  ctx.name = "demo_case";
+  ctx.report_dir = dir / "demo_case";
+  ctx.reference_dir = dir / "ref";
+  std::filesystem::create_directories(ctx.report_dir / "regression");
+  CaseResult r;
+  r.name = "demo_case";
+  r.description = "a demonstration";
+  r.status = "fail";
+  r.threads = 2;
+  r.wall_s = 1.5;
+  r.steps = 100;
+  r.particles = 42;
+  r.state_hash = "00ff";
+  Metric a = metric("max", 0.004, 0.0, 0.01);
+  a.name = "velocity_L2_rel_error";
+  a.unit = "1";
+  a.source = "analytic";
+  Metric b = metric("range", 250.0, 168.9, 0.0, 212.7);
+  b.name = "peak_force";
+  b.unit = "N";
+  b.source = "experiment";
+  r.metrics = {a, b};
+  r.notes = {"peak above the experimental band"};
+  write_case_result(ctx, r);
+
+  const auto j = read_json(ctx.report_dir / "result.json");
+  for (const char* key : {"case", "status", "threads", "wall_s", "steps", "particles", "state_hash", "metrics"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["case"], "demo_case");
+  EXPECT_EQ(j["status"], "fail");
+  ASSERT_EQ(j["metrics"].size(), 2u);
+  const auto& m0 = j["metrics"][0];
+  for (const char* key : {"name", "value", "reference", "tolerance", "kind", "unit", "source", "pass"})
+    EXPECT_TRUE(m0.contains(key)) << key;
+  EXPECT_EQ(m0["pass"], true);
+  EXPECT_EQ(j["metrics"][1]["reference"], nlohmann::json({168.9, 212.7}));
+  EXPECT_EQ(j["metrics"][1]["pass"], false);
+
+  write_summary_and_report(dir.path());
+  const auto summary = read_json(dir / "summary.json");
+  ASSERT_EQ(summary["cases"].size(), 1u);
+  EXPECT_EQ(summary["status"], "fail");
+  EXPECT_EQ(summary["cases"][0]["metrics_passed"], 1);
+  const std::string md = test::read_file(dir / "report.md");
+  EXPECT_NE(md.find("| demo_case | velocity_L2_rel_error | 0.004 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| demo_case | peak_force | 250 | [168.9, 212.7] |"), std::string::npos) << md;
+  EXPECT_NE(md.find("peak above the experimental band"), std::string::npos);
+}
+
+TEST(Compare, TolerancesDecideAndStructureMatters) {
+  test::TempDir dir("compare");
+  std::filesystem::create_directories(dir / "a");
+  std::filesystem::create_directories(dir / "b");
+  write_csv(dir / "a" / "s.csv", {"t", "x"}, {{0.0, 1.0}, {1.0, 2.0 + 1e-10}});
+  write_csv(dir / "b" / "s.csv", {"t", "x"}, {{0.0, 1.0}, {1.0, 2.0}});
+  EXPECT_FALSE(compare_paths(dir / "a", dir / "b", {0.0, 0.0}, true).pass());
+  EXPECT_TRUE(compare_paths(dir / "a", dir / "b", {1e-9, 0.0}, true).pass());
+  // Case tolerances in the reference folder take precedence over the fallback.
+  write_json(dir / "b" / "compare.json", {{"s.csv", {{"rtol", 1e-12}, {"atol", 0.0}}}});
+  EXPECT_FALSE(compare_paths(dir / "a", dir / "b", {1e-9, 0.0}, true).pass());
+  EXPECT_TRUE(compare_paths(dir / "a", dir / "b", {1e-9, 0.0}, false).pass());
+  // A missing column or file is a difference, not a pass.
+  write_csv(dir / "b" / "s.csv", {"t", "x", "y"}, {{0.0, 1.0, 0.0}, {1.0, 2.0, 0.0}});
+  EXPECT_FALSE(compare_paths(dir / "a", dir / "b", {1.0, 1.0}, false).pass());
+  write_csv(dir / "b" / "other.csv", {"t"}, {{0.0}});
+  const auto out = compare_paths(dir / "a", dir / "b", {1.0, 1.0}, false);
+  EXPECT_FALSE(out.pass());
+  EXPECT_FALSE(out.problems.empty());
+  EXPECT_THROW((void)compare_paths(dir / "nope", dir / "b", {}, false), Error);
+}
+
+TEST(Bless, RecordsReasonAndRefusesFailingCases) {
+  test::TempDir dir("bless");
+  const auto report = dir / "reports" / "c";
+  const auto ref = dir / "reference_data" / "c";
+  std::filesystem::create_directories(report / "regression");
+  write_csv(report / "regression" / "s.csv", {"t"}, {{1.0}});
+  write_json(report / "result.json", {{"status", "fail"}, {"program", {{"git_revision", "abc"}}}});
+  EXPECT_THROW(bless_case("c", report, ref, "try", false), Error);
+  EXPECT_THROW(bless_case("c", report, ref, "", true), Error);
+  write_json(report / "result.json", {{"status", "pass"}, {"program", {{"git_revision", "abc"}}}});
+  bless_case("c", report, ref, "first reference", false);
+  bless_case("c", report, ref, "second reference", false);
+  const auto b = read_json(ref / "regression" / "BLESSED.json");
+  EXPECT_EQ(b["reason"], "second reference");
+  EXPECT_EQ(b["git_revision"], "abc");
+  ASSERT_EQ(b["history"].size(), 1u);
+  EXPECT_EQ(b["history"][0]["reason"], "first reference");
+  EXPECT_TRUE(std::filesystem::exists(ref / "regression" / "s.csv"));
+}
+
+TEST(Registry, CasesAreUniqueAndHaveReadmes) {
+  std::set<std::string> names;
+  for (const auto& c : all_cases()) {
+    EXPECT_TRUE(names.insert(c.name).second) << c.name;
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "verification" / c.name / "README.md"))
+        << c.name << " has no README.md";
+  }
+}
+
+}  // namespace
+}  // namespace sphfdem::verification

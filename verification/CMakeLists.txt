@@ -1,0 +1,11 @@
+# The harness and the checks of every verification case, linked into the sphfdem executable.
+add_library(sphfdem_verification
+  harness/case.cpp
+  harness/compare.cpp
+  harness/report.cpp
+  hugoniot_eos/check.cpp
+  central_difference_stability/check.cpp
+)
+target_include_directories(sphfdem_verification PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_options(sphfdem_verification PRIVATE ${SPHFDEM_WARNINGS})
+target_link_libraries(sphfdem_verification PUBLIC sphfdem_solver)

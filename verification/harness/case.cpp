@@ -1,0 +1,49 @@
+#include "harness/case.hpp"
+
+#include <cmath>
+
+namespace sphfdem::verification {
+
+CaseResult run_hugoniot_eos(const CaseContext&);
+CaseResult run_central_difference_stability(const CaseContext&);
+
+const std::vector<CaseInfo>& all_cases() {
+  static const std::vector<CaseInfo> cases = {
+      {"hugoniot_eos", "Us-Up Mie-Grueneisen EOS on its Hugoniot (Eq. 13-20)", &run_hugoniot_eos, false},
+      {"central_difference_stability", "critical step of the central-difference integrator (Eq. 28-32)",
+       &run_central_difference_stability, false},
+  };
+  return cases;
+}
+
+Metric gate(Metric m) {
+  const double v = m.value;
+  if (!std::isfinite(v)) {
+    m.pass = false;
+    return m;
+  }
+  if (m.kind == "max") m.pass = v <= m.tolerance;
+  else if (m.kind == "min") m.pass = v >= m.tolerance;
+  else if (m.kind == "rel") m.pass = std::fabs(v - m.reference) <= m.tolerance * std::fabs(m.reference);
+  else if (m.kind == "abs") m.pass = std::fabs(v - m.reference) <= m.tolerance;
+  else if (m.kind == "range") m.pass = v >= m.reference && v <= m.reference_hi;
+  else m.pass = false;
+  return m;
+}
+
+nlohmann::json to_json(const Metric& m) {
+  nlohmann::json j = {{"name", m.name}, {"value", m.value}};
+  if (m.kind == "range") j["reference"] = {m.reference, m.reference_hi};
+  else j["reference"] = m.reference;
+  j["tolerance"] = m.tolerance;
+  j["kind"] = m.kind;
+  j["unit"] = m.unit;
+  j["source"] = m.source;
+  if (!m.note.empty()) j["note"] = m.note;
+  j["pass"] = m.pass;
+  // JSON has no NaN: a non-finite value is written as null and always fails its gate.
+  if (!std::isfinite(m.value)) j["value"] = nullptr;
+  return j;
+}
+
+}  // namespace sphfdem::verification

@@ -1,0 +1,31 @@
+#pragma once
+// Runs verification cases and writes what a person and a machine read: reports/<case>/
+// result.json (DESIGN.md §5), plots, reports/summary.json and reports/report.md. The report
+// is generated from the result files, never written by hand.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace sphfdem::verification {
+
+struct VerifyOptions {
+  std::filesystem::path root;         // the source tree: verification/ and reference_data/
+  std::filesystem::path reports_dir;  // where reports go
+  int threads = 0;
+  bool quiet = true;
+  bool include_heavy = false;
+};
+
+// Runs the named cases (all non-heavy ones when empty); returns 0 when all pass, 1 otherwise.
+// Unknown case names are an input error.
+int run_verification(const std::vector<std::string>& names, const VerifyOptions& options);
+
+struct CaseContext;
+struct CaseResult;
+// Writes reports/<case>/result.json (DESIGN.md §5) and the regression comparison for one case.
+void write_case_result(const CaseContext& ctx, const CaseResult& result);
+
+// Regenerates summary.json and report.md from the result.json files under reports_dir.
+void write_summary_and_report(const std::filesystem::path& reports_dir);
+
+}  // namespace sphfdem::verification
