@@ -18,6 +18,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 # --- Dependencies: all from Debian packages (scripts/install-deps.sh installs them) ---------
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)   # Vec3, small dense linear algebra, eigenvalues
+set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)  # the debug preset is slow on purpose
 find_package(CGAL REQUIRED)                   # Voronoi blocks (geometry/, one translation unit)
 find_package(HDF5 REQUIRED COMPONENTS C)      # snapshots read by ParaView through XDMF
 find_package(GSL REQUIRED)                    # seeded random numbers with a defined sequence

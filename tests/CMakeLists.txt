@@ -83,3 +83,13 @@ foreach(case IN LISTS SPHFDEM_CASES)
     set_tests_properties(regression_${case} PROPERTIES LABELS regression FIXTURES_REQUIRED outputs_${case})
   endif()
 endforeach()
+
+# --- ParaView reads our XDMF (only where ParaView is installed; it is not a build dependency) --
+find_program(SPHFDEM_PVPYTHON pvpython)
+if(SPHFDEM_PVPYTHON)
+  add_test(NAME paraview_opens_snapshots
+    COMMAND ${SPHFDEM_PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/paraview/open_xdmf.py
+            ${CLI_OUT}/example/snapshots/snapshots.xdmf 101 100 21 displacement velocity axial_stress)
+  set_tests_properties(cli_run_example PROPERTIES FIXTURES_SETUP example_run)
+  set_tests_properties(paraview_opens_snapshots PROPERTIES LABELS unit FIXTURES_REQUIRED example_run)
+endif()

@@ -51,4 +51,9 @@ namespace detail {
     }                                                                                         \
   } while (0)
 
-#define SPHFDEM_FAIL(kind, msg) SPHFDEM_REQUIRE(kind, false, msg)
+#define SPHFDEM_FAIL(kind, msg)                                                                \
+  do {                                                                                         \
+    std::ostringstream sphfdem_os_;                                                            \
+    sphfdem_os_ << msg;                                                                        \
+    ::sphfdem::detail::fail(::sphfdem::ErrorKind::kind, sphfdem_os_.str(), __FILE__, __LINE__); \
+  } while (0)
