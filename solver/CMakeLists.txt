@@ -11,6 +11,12 @@ add_library(sphfdem_solver
   scene/scene.cpp
   scene/scene_reader.cpp
   sph/eos_us_up.cpp
+  sph/eos_tait.cpp
+  sph/fluid_eos.cpp
+  sph/kernel.cpp
+  sph/rheology.cpp
+  sph/neighbour_grid.cpp
+  sph/sph_system.cpp
   fdem/spring_mass.cpp
   fdem/lumped_bar.cpp
   time/central_difference.cpp
@@ -19,6 +25,7 @@ add_library(sphfdem_solver
   io/hdf5_snapshot.cpp
   io/json_file.cpp
   model/model.cpp
+  model/sph_run.cpp
 )
 add_dependencies(sphfdem_solver sphfdem_build_info)
 target_include_directories(sphfdem_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -8,6 +8,7 @@ add_executable(sphfdem_unit_tests
   test_central_difference.cpp
   test_io.cpp
   test_harness.cpp
+  test_sph.cpp
 )
 target_compile_options(sphfdem_unit_tests PRIVATE ${SPHFDEM_WARNINGS})
 target_compile_definitions(sphfdem_unit_tests PRIVATE SPHFDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -70,17 +71,27 @@ set_tests_properties(determinism_threads_cli PROPERTIES LABELS "unit;regression"
 
 # --- verification: one ctest per case, failing when its gate fails --------------------------
 # --- regression: its series against the blessed reference in reference_data/<case>/ --------
-set(SPHFDEM_CASES hugoniot_eos central_difference_stability)
+set(SPHFDEM_CASES hugoniot_eos central_difference_stability poiseuille_bingham)
+# Cases that take minutes run under the heavy label, outside the README's test command.
+set(SPHFDEM_HEAVY_CASES poiseuille_bingham)
 foreach(case IN LISTS SPHFDEM_CASES)
   add_test(NAME verify_${case}
     COMMAND ${SPHFDEM_BIN} verify ${case} --reports ${CMAKE_BINARY_DIR}/ctest-reports/${case})
-  set_tests_properties(verify_${case} PROPERTIES LABELS verification FIXTURES_SETUP outputs_${case} TIMEOUT 900
+  set(labels verification)
+  if(case IN_LIST SPHFDEM_HEAVY_CASES)
+    set(labels "verification;heavy")
+  endif()
+  set_tests_properties(verify_${case} PROPERTIES LABELS "${labels}" FIXTURES_SETUP outputs_${case} TIMEOUT 1800
                        RUN_SERIAL TRUE)
   if(EXISTS ${CMAKE_SOURCE_DIR}/reference_data/${case}/regression/BLESSED.json)
     add_test(NAME regression_${case}
       COMMAND ${SPHFDEM_BIN} compare ${CMAKE_BINARY_DIR}/ctest-reports/${case}/${case}/regression
               ${CMAKE_SOURCE_DIR}/reference_data/${case}/regression)
-    set_tests_properties(regression_${case} PROPERTIES LABELS regression FIXTURES_REQUIRED outputs_${case})
+    set(labels regression)
+    if(case IN_LIST SPHFDEM_HEAVY_CASES)
+      set(labels "regression;heavy")
+    endif()
+    set_tests_properties(regression_${case} PROPERTIES LABELS "${labels}" FIXTURES_REQUIRED outputs_${case})
   endif()
 endforeach()
 

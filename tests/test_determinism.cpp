@@ -30,3 +30,21 @@ TEST(Determinism, SameStateHashOnOneAndTwoThreadsAndOnRepeat) {
 
 }  // namespace
 }  // namespace sphfdem
+
+namespace sphfdem {
+namespace {
+
+TEST(Determinism, SphRunIsBitIdenticalOnOneAndTwoThreads) {
+  // A short run of the Newtonian channel: every SPH loop is threaded, reordering included.
+  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "verification" / "poiseuille_bingham" /
+                                     "newtonian.toml",
+                                 SceneUse::run, {"run.end_time=0.02", "output.snapshot_interval=0", "sph.reorder_interval=7", "output.snapshots=false"});
+  test::TempDir dir("detsph");
+  const std::string one = run_hash(scene, 1, dir / "t1");
+  const std::string two = run_hash(scene, 2, dir / "t2");
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(test::read_file(dir / "t1" / "series.csv"), test::read_file(dir / "t2" / "series.csv"));
+}
+
+}  // namespace
+}  // namespace sphfdem

@@ -101,7 +101,7 @@ const BadCase bad_cases[] = {
     {"two_structures",
      "[run]\nend_time = 1\n[spring_mass]\nmass = 1\nstiffness = 1\n[bar]\nlength = 1\ndensity = 1\nyoungs_modulus = "
      "1\nelements = 2\n",
-     6, "[bar]", "one structure"},
+     6, "[bar]", "exclusive in one scene"},
     {"file_without_choice",
      "[run]\nend_time = 1\n[bar]\nlength = 1\ndensity = 1\nyoungs_modulus = 1\nelements = 2\ninitial_file = "
      "\"good.toml\"\n",

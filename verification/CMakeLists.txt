@@ -5,6 +5,7 @@ add_library(sphfdem_verification
   harness/report.cpp
   hugoniot_eos/check.cpp
   central_difference_stability/check.cpp
+  poiseuille_bingham/check.cpp
 )
 target_include_directories(sphfdem_verification PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_options(sphfdem_verification PRIVATE ${SPHFDEM_WARNINGS})

@@ -102,6 +102,10 @@ void SnapshotWriter::write(long step, double time, const MeshFields& mesh) {
       SPHFDEM_VERIFY(values.size() == nodes, "node field " << field << " has the wrong size");
       write_dataset(g_nodes.get(), field, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, values.data(), {nodes}, tmp);
     }
+    for (const auto& [field, values] : mesh.node_vectors) {
+      SPHFDEM_VERIFY(values.size() == 3 * nodes, "node vector " << field << " has the wrong size");
+      write_dataset(g_nodes.get(), field, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, values.data(), {nodes, 3}, tmp);
+    }
     std::vector<long long> conn(mesh.cells.begin(), mesh.cells.end());
     write_dataset(g_cells.get(), "connectivity", H5T_STD_I64LE, H5T_NATIVE_LLONG, conn.data(),
                   {cells, static_cast<hsize_t>(mesh.nodes_per_cell)}, tmp);
@@ -122,6 +126,7 @@ void SnapshotWriter::write(long step, double time, const MeshFields& mesh) {
   e.topology = mesh.topology;
   e.nodes_per_cell = mesh.nodes_per_cell;
   for (const auto& f : mesh.node_fields) e.node_fields.push_back(f.first);
+  for (const auto& f : mesh.node_vectors) e.node_vectors.push_back(f.first);
   for (const auto& f : mesh.element_fields) e.cell_fields.push_back(f.first);
   entries_.push_back(std::move(e));
   write_xdmf();
@@ -151,6 +156,10 @@ void SnapshotWriter::write_xdmf() const {
     for (const auto& n : e.node_fields) {
       x << "    <Attribute Name=\"" << xml_escape(n) << "\" AttributeType=\"Scalar\" Center=\"Node\">\n     "
         << item(std::to_string(e.nodes), "Float", "/nodes/" + n) << "\n    </Attribute>\n";
+    }
+    for (const auto& n : e.node_vectors) {
+      x << "    <Attribute Name=\"" << xml_escape(n) << "\" AttributeType=\"Vector\" Center=\"Node\">\n     "
+        << item(std::to_string(e.nodes) + " 3", "Float", "/nodes/" + n) << "\n    </Attribute>\n";
     }
     for (const auto& c : e.cell_fields) {
       x << "    <Attribute Name=\"" << xml_escape(c) << "\" AttributeType=\"Scalar\" Center=\"Cell\">\n     "

@@ -4,7 +4,7 @@
 //   /time                  scalar [s]
 //   /step                  scalar
 //   /nodes/position        N x 3 [m]
-//   /nodes/<field>         N
+//   /nodes/<field>         N (scalars) or N x 3 (vectors)
 //   /cells/connectivity    C x nodes_per_cell (int64)
 //   /cells/<field>         C
 #include <filesystem>
@@ -24,6 +24,7 @@ struct SnapshotEntry {
   std::string topology;
   int nodes_per_cell = 0;
   std::vector<std::string> node_fields;
+  std::vector<std::string> node_vectors;
   std::vector<std::string> cell_fields;
 };
 

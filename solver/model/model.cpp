@@ -1,5 +1,7 @@
 #include "model/model.hpp"
 
+#include "model/sph_run.hpp"
+
 #include <chrono>
 #include <cmath>
 #include <numbers>
@@ -115,14 +117,23 @@ Model build_model(const Scene& scene) {
 void print_scene(const Scene& scene, std::FILE* out) {
   std::fprintf(out, "# scene %s (every option, defaults filled in)\n", scene.file.string().c_str());
   for (const auto& [section, keys] : scene.echo.items()) {
-    std::fprintf(out, "[%s]\n", section.c_str());
-    for (const auto& [key, value] : keys.items()) {
-      std::fprintf(out, "  %s = %s\n", key.c_str(), value.dump().c_str());
+    if (section == "overrides") {
+      for (const auto& o : keys) std::fprintf(out, "# override: %s\n", o.get<std::string>().c_str());
+      continue;
+    }
+    const bool list = keys.is_array();
+    for (std::size_t i = 0; i < (list ? keys.size() : 1); ++i) {
+      const auto& table = list ? keys[i] : keys;
+      std::fprintf(out, list ? "[[%s]]\n" : "[%s]\n", section.c_str());
+      for (const auto& [key, value] : table.items()) {
+        std::fprintf(out, "  %s = %s\n", key.c_str(), value.dump().c_str());
+      }
     }
   }
 }
 
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {
+  if (scene.sph) return run_sph_scene(scene, options);
   const auto t_start = std::chrono::steady_clock::now();
   // 1. Build the model: every input error surfaces here, before anything is written.
   Model model = build_model(scene);

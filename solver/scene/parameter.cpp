@@ -38,6 +38,8 @@ std::string ParamSpec::type_name() const {
     case ParamType::string: return "string";
     case ParamType::choice: return "choice";
     case ParamType::path: return "path";
+    case ParamType::vec3: return "3 reals";
+    case ParamType::bool3: return "3 bools";
   }
   return "?";
 }
@@ -49,6 +51,8 @@ std::string ParamSpec::allowed() const {
     case ParamType::boolean: return "true or false";
     case ParamType::string: return "a string";
     case ParamType::path: return "a path to an existing file, relative to the scene file";
+    case ParamType::vec3: return "an array of 3 real numbers, each " + range.text();
+    case ParamType::bool3: return "an array of 3 booleans";
     case ParamType::choice: {
       std::string s = "one of";
       for (std::size_t i = 0; i < choices.size(); ++i) s += (i ? ", \"" : " \"") + choices[i] + "\"";

@@ -3,6 +3,7 @@
 // once, with type, unit, allowed range, default and a one-line doc, and bound to the member of
 // a typed struct. The same declaration drives parsing, validation, defaults, `sphfdem schema`
 // and the scene echo in run.json, so they cannot drift apart.
+#include <array>
 #include <functional>
 #include <limits>
 #include <map>
@@ -15,9 +16,11 @@
 
 namespace sphfdem {
 
-enum class ParamType { real, integer, boolean, string, choice, path };
+enum class ParamType { real, integer, boolean, string, choice, path, vec3, bool3 };
 
-using ParamValue = std::variant<double, long, bool, std::string>;
+using Real3 = std::array<double, 3>;
+using Bool3 = std::array<bool, 3>;
+using ParamValue = std::variant<double, long, bool, std::string, Real3, Bool3>;
 
 // An interval of allowed values; each end open, closed or absent.
 struct Range {
@@ -54,6 +57,7 @@ struct ParamSpec {
 struct SectionSchema {
   std::string name;
   std::string doc;
+  bool repeated = false;  // [[name]]: an array of tables, each one an instance
   std::vector<ParamSpec> params;
   const ParamSpec* find(const std::string& key) const;
 };
@@ -71,7 +75,9 @@ nlohmann::json to_json(const ParamValue& value);
 template <class T>
 class SectionBinding {
  public:
-  SectionBinding(std::string name, std::string doc) { schema_.name = std::move(name), schema_.doc = std::move(doc); }
+  SectionBinding(std::string name, std::string doc, bool repeated = false) {
+    schema_.name = std::move(name), schema_.doc = std::move(doc), schema_.repeated = repeated;
+  }
 
   SectionBinding& real(std::string key, double T::*member, std::string unit, Range range,
                        std::optional<double> def, std::string doc) {
@@ -98,6 +104,16 @@ class SectionBinding {
                          std::optional<std::string> def, std::string doc) {
     add({std::move(key), ParamType::choice, "", {}, std::move(choices), wrap(def), std::move(doc)},
         member);
+    return *this;
+  }
+  // Three reals, e.g. a point or a vector; each component must lie in range.
+  SectionBinding& vec3(std::string key, Real3 T::*member, std::string unit, Range range, std::optional<Real3> def,
+                       std::string doc) {
+    add({std::move(key), ParamType::vec3, std::move(unit), range, {}, wrap(def), std::move(doc)}, member);
+    return *this;
+  }
+  SectionBinding& bool3(std::string key, Bool3 T::*member, std::optional<Bool3> def, std::string doc) {
+    add({std::move(key), ParamType::bool3, "", {}, {}, wrap(def), std::move(doc)}, member);
     return *this;
   }
   // A file path, relative to the scene file's folder; it must exist when given. An empty

@@ -85,24 +85,111 @@ const SectionBinding<BarParams>& bar_binding() {
 const SectionBinding<MaterialParams>& material_binding() {
   static const auto binding = [] {
     SectionBinding<MaterialParams> b("material", "equation of state of the flowing material (Eq. 13-20)");
-    b.choice("eos", &MaterialParams::eos, {"us_up"}, std::string("us_up"),
-             "equation of state: us_up is the linear Us-Up Mie-Grueneisen form (Eq. 20)")
+    b.choice("eos", &MaterialParams::eos, {"us_up", "tait"}, std::string("us_up"),
+             "equation of state: us_up, the linear Us-Up Mie-Grueneisen form (Eq. 20); tait, weakly compressible water")
         .real("reference_density", &MaterialParams::reference_density, "kg/m^3", Range::positive(),
               std::nullopt, "rho0, density at zero pressure")
         .real("sound_speed", &MaterialParams::sound_speed, "m/s", Range::positive(), std::nullopt,
               "c0, bulk sound speed at rest (Eq. 19)")
-        .real("us_up_slope", &MaterialParams::us_up_slope, "1", Range::closed(0.0, 10.0), std::nullopt,
-              "s, slope of the shock-speed/particle-speed line Us = c0 + s Up (Eq. 19)")
+        .real("us_up_slope", &MaterialParams::us_up_slope, "1", Range::closed(0.0, 10.0), 0.0,
+              "s, slope of the shock-speed/particle-speed line Us = c0 + s Up (Eq. 19); required with eos = us_up")
         .real("gruneisen_gamma0", &MaterialParams::gruneisen_gamma0, "1", Range::closed(0.0, 10.0), 0.0,
-              "Gamma0, Grueneisen ratio at the reference density (Eq. 15)");
+              "Gamma0, Grueneisen ratio at the reference density (Eq. 15)")
+        .real("tait_gamma", &MaterialParams::tait_gamma, "1", Range::closed(1.0, 15.0), 7.0,
+              "exponent of the Tait EOS p = B ((rho/rho0)^gamma - 1), B = rho0 c0^2 / gamma")
+        .real("background_pressure", &MaterialParams::background_pressure, "Pa", Range::any(), 0.0,
+              "constant added to the EOS pressure (keeps SPH particles apart in flows with free tension)")
+        .choice("rheology", &MaterialParams::rheology, {"newtonian", "bingham"}, std::string("newtonian"),
+                "shear behaviour: newtonian, or bingham = Eq. 21 (Herschel-Bulkley, regularised by eta0)")
+        .real("dynamic_viscosity", &MaterialParams::dynamic_viscosity, "Pa s", Range::non_negative(), 1.0e-3,
+              "viscosity of a newtonian material")
+        .real("yield_stress", &MaterialParams::yield_stress, "Pa", Range::non_negative(), 0.0,
+              "tau0 of Eq. 21")
+        .real("eta0", &MaterialParams::eta0, "Pa s", Range::non_negative(), 0.0,
+              "eta0 of Eq. 21, the viscosity below the yield stress; required with rheology = bingham")
+        .real("consistency", &MaterialParams::consistency, "Pa s^n", Range::non_negative(), 0.0,
+              "k of Eq. 21, the consistency above the yield stress; required with rheology = bingham")
+        .real("flow_index", &MaterialParams::flow_index, "1", Range::closed(0.1, 3.0), 1.0,
+              "n of the Herschel-Bulkley law above the yield stress (Eq. 21 has n = 1)");
     return b;
   }();
   return binding;
 }
 
+const SectionBinding<SphParams>& sph_binding() {
+  static const auto binding = [] {
+    SectionBinding<SphParams> b("sph", "smoothed particle hydrodynamics of the flowing material (Eq. 1-12)");
+    b.real("dp", &SphParams::dp, "m", Range::positive(), std::nullopt, "particle spacing of the initial lattice")
+        .real("h_over_dp", &SphParams::h_over_dp, "1", Range::closed(0.5, 4.0), 1.3,
+              "smoothing length over dp; 1.3 gives about 74 neighbours in 3D (kernel support 2h)")
+        .choice("kernel", &SphParams::kernel, {"cubic_spline", "wendland_c2"}, std::string("wendland_c2"),
+                "kernel W of Eq. 1: cubic spline (Abaqus' default) or Wendland C2")
+        .real("cfl", &SphParams::cfl, "1", Range::left_open(0.0, 1.0), 0.2,
+              "acoustic step factor: dt <= cfl h / (c + |v|)")
+        .real("force_factor", &SphParams::force_factor, "1", Range::left_open(0.0, 1.0), 0.25,
+              "force step factor: dt <= force_factor sqrt(h / |a|)")
+        .real("viscous_factor", &SphParams::viscous_factor, "1", Range::left_open(0.0, 1.0), 0.125,
+              "viscous step factor: dt <= viscous_factor h^2 rho / mu")
+        .real("artificial_viscosity", &SphParams::artificial_viscosity, "1", Range::closed(0.0, 5.0), 0.0,
+              "alpha of Monaghan's artificial viscosity; 0 switches it off")
+        .real("density_diffusion", &SphParams::density_diffusion, "1", Range::closed(0.0, 1.0), 0.0,
+              "delta of the delta-SPH density diffusion (Molteni & Colagrossi 2009); 0 switches it off")
+        .vec3("body_acceleration", &SphParams::body_acceleration, "m/s^2", Range::any(), Real3{0.0, 0.0, -9.81},
+              "gravity or any body force per unit mass")
+        .integer("reorder_interval", &SphParams::reorder_interval, "1", Range::at_least(0), 25L,
+                 "steps between reorderings of the particle arrays by grid cell; 0: never")
+        .real("density_min_ratio", &SphParams::density_min_ratio, "1", Range::left_open(0.0, 1.0), 0.5,
+              "a density below this times rho0 counts as an instability (exit code 3)")
+        .real("density_max_ratio", &SphParams::density_max_ratio, "1", Range::at_least(1.0), 2.0,
+              "a density above this times rho0 counts as an instability (exit code 3)")
+        .boolean("kernel_correction", &SphParams::kernel_correction, true,
+                 "correct the velocity gradient (Bonet & Lok 1999) and renormalise the viscous Laplacian, so both are "
+                 "exact for linear/quadratic fields on any lattice");
+    return b;
+  }();
+  return binding;
+}
+
+const SectionBinding<DomainParams>& domain_binding() {
+  static const auto binding = [] {
+    SectionBinding<DomainParams> b("domain", "the box the particles live in, and which axes wrap around");
+    b.vec3("min", &DomainParams::min, "m", Range::any(), std::nullopt, "lower corner")
+        .vec3("max", &DomainParams::max, "m", Range::any(), std::nullopt, "upper corner")
+        .bool3("periodic", &DomainParams::periodic, Bool3{false, false, false},
+               "periodic along x, y, z; a periodic length must be a whole number of dp and at least 3 kernel supports");
+    return b;
+  }();
+  return binding;
+}
+
+namespace {
+SectionBinding<BoxParams> box_binding(const std::string& name, const std::string& doc) {
+  SectionBinding<BoxParams> b(name, doc, true);
+  b.text("name", &BoxParams::name, std::string(), "a name for messages and outputs")
+      .vec3("min", &BoxParams::min, "m", Range::any(), std::nullopt, "lower corner; a whole number of dp from max")
+      .vec3("max", &BoxParams::max, "m", Range::any(), std::nullopt, "upper corner")
+      .vec3("velocity", &BoxParams::velocity, "m/s", Range::any(), Real3{0.0, 0.0, 0.0},
+            name == "wall_box" ? "velocity of the wall surface (the particles stay fixed; no-slip uses it)"
+                               : "initial velocity of the particles");
+  return b;
+}
+}  // namespace
+
+const SectionBinding<BoxParams>& fluid_box_binding() {
+  static const auto binding = box_binding("fluid_box", "[[fluid_box]]: a box of fluid particles at rest density");
+  return binding;
+}
+
+const SectionBinding<BoxParams>& wall_box_binding() {
+  static const auto binding =
+      box_binding("wall_box", "[[wall_box]]: a box of fixed wall particles (no-slip, Adami et al. 2012)");
+  return binding;
+}
+
 std::vector<SectionSchema> scene_schema() {
-  return {run_binding().schema(), output_binding().schema(), spring_mass_binding().schema(),
-          bar_binding().schema(), material_binding().schema()};
+  return {run_binding().schema(),      output_binding().schema(), spring_mass_binding().schema(),
+          bar_binding().schema(),      material_binding().schema(), sph_binding().schema(),
+          domain_binding().schema(),   fluid_box_binding().schema(), wall_box_binding().schema()};
 }
 
 std::string Scene::where(const std::string& section_key) const {

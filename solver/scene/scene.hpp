@@ -57,6 +57,42 @@ struct MaterialParams {
   double sound_speed = 0.0;
   double us_up_slope = 0.0;
   double gruneisen_gamma0 = 0.0;
+  double tait_gamma = 7.0;
+  double background_pressure = 0.0;
+  std::string rheology;
+  double dynamic_viscosity = 0.0;
+  double yield_stress = 0.0;
+  double eta0 = 0.0;
+  double consistency = 0.0;
+  double flow_index = 1.0;
+};
+
+struct SphParams {
+  double dp = 0.0;
+  double h_over_dp = 0.0;
+  std::string kernel;
+  double cfl = 0.0;
+  double force_factor = 0.0;
+  double viscous_factor = 0.0;
+  double artificial_viscosity = 0.0;
+  double density_diffusion = 0.0;
+  Real3 body_acceleration{};
+  long reorder_interval = 0;
+  double density_min_ratio = 0.0;
+  double density_max_ratio = 0.0;
+  bool kernel_correction = true;
+};
+
+struct DomainParams {
+  Real3 min{}, max{};
+  Bool3 periodic{};
+};
+
+// A box filled with particles on a lattice of spacing dp (fluid or fixed wall).
+struct BoxParams {
+  std::string name;
+  Real3 min{}, max{};
+  Real3 velocity{};
 };
 
 struct Scene {
@@ -66,6 +102,10 @@ struct Scene {
   std::optional<SpringMassParams> spring_mass;
   std::optional<BarParams> bar;
   std::optional<MaterialParams> material;
+  std::optional<SphParams> sph;
+  std::optional<DomainParams> domain;
+  std::vector<BoxParams> fluid_boxes;  // [[fluid_box]]
+  std::vector<BoxParams> wall_boxes;   // [[wall_box]]
   std::map<std::string, int> lines;  // "section.key" and "section" -> source line
   nlohmann::json echo;               // every key of every present section, defaults filled in
 
@@ -82,8 +122,14 @@ enum class SceneUse { run, material_only };
 
 // Reads, type-checks and validates a scene file. Throws Error(ErrorKind::input) with
 // "file:line: [section] key = value: problem; allowed: ..." for any bad input.
-Scene read_scene(const std::filesystem::path& file, SceneUse use = SceneUse::run);
+// Overrides replace or add keys before validation, as "section.key=TOML value", e.g.
+// "sph.dp=0.01" or "domain.max=[1, 1, 0.5]" (repeated sections: "fluid_box.0.max=[...]"). They
+// are validated like the file's own keys; their messages say "(override)" instead of a line.
+using SceneOverrides = std::vector<std::string>;
+
+Scene read_scene(const std::filesystem::path& file, SceneUse use = SceneUse::run,
+                 const SceneOverrides& overrides = {});
 Scene read_scene_string(const std::string& text, const std::filesystem::path& pretend_file,
-                        SceneUse use = SceneUse::run);
+                        SceneUse use = SceneUse::run, const SceneOverrides& overrides = {});
 
 }  // namespace sphfdem

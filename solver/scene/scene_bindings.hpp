@@ -9,4 +9,8 @@ const SectionBinding<OutputParams>& output_binding();
 const SectionBinding<SpringMassParams>& spring_mass_binding();
 const SectionBinding<BarParams>& bar_binding();
 const SectionBinding<MaterialParams>& material_binding();
+const SectionBinding<SphParams>& sph_binding();
+const SectionBinding<DomainParams>& domain_binding();
+const SectionBinding<BoxParams>& fluid_box_binding();
+const SectionBinding<BoxParams>& wall_box_binding();
 }  // namespace sphfdem

@@ -47,7 +47,13 @@ std::string node_text(const toml::node& node) {
     case toml::node_type::integer: os << node.as_integer()->get(); break;
     case toml::node_type::floating_point: os << node.as_floating_point()->get(); break;
     case toml::node_type::boolean: os << (node.as_boolean()->get() ? "true" : "false"); break;
-    case toml::node_type::array: os << "[array]"; break;
+    case toml::node_type::array: {
+      os << "[";
+      const toml::array& a = *node.as_array();
+      for (std::size_t i = 0; i < a.size(); ++i) os << (i ? ", " : "") << node_text(*a.get(i));
+      os << "]";
+      break;
+    }
     case toml::node_type::table: os << "{table}"; break;
     default: os << "(date/time)"; break;
   }
@@ -69,17 +75,25 @@ std::string toml_type_name(const toml::node& node) {
 struct Reader {
   std::filesystem::path file;
   std::string prefix(int line) const { return file.string() + ":" + std::to_string(line) + ": "; }
+  // Where a key or value came from: the scene file and line, or an override.
+  std::string at(const toml::source_region& r) const {
+    if (r.path && *r.path != file.string()) return file.string() + " (" + *r.path + "): ";
+    return prefix(static_cast<int>(r.begin.line));
+  }
+  int line_of(const toml::source_region& r) const {
+    return (r.path && *r.path != file.string()) ? 0 : static_cast<int>(r.begin.line);
+  }
 
-  [[noreturn]] void bad_value(int line, const std::string& section, const ParamSpec& spec,
+  [[noreturn]] void bad_value(const toml::source_region& where, const std::string& section, const ParamSpec& spec,
                               const toml::node& node, const std::string& problem) const {
     std::string unit = spec.unit.empty() || spec.unit == "1" ? "" : " [" + spec.unit + "]";
-    SPHFDEM_FAIL(input, prefix(line) << "[" << section << "] " << spec.key << " = " << node_text(node)
+    SPHFDEM_FAIL(input, at(where) << "[" << section << "] " << spec.key << " = " << node_text(node)
                                      << ": " << problem << "; allowed: " << spec.allowed() << unit
                                      << " (" << spec.doc << ")");
   }
 
   ParamValue convert(const std::string& section, const ParamSpec& spec, const toml::node& node) const {
-    const int line = static_cast<int>(node.source().begin.line);
+    const toml::source_region& line = node.source();
     switch (spec.type) {
       case ParamType::real: {
         double v = 0.0;
@@ -125,6 +139,34 @@ struct Reader {
           bad_value(line, section, spec, node, "file not found (looked for " + resolved.string() + ")");
         return std::filesystem::absolute(resolved).lexically_normal().string();
       }
+      case ParamType::vec3: {
+        const toml::array* a = node.as_array();
+        if (a == nullptr || a->size() != 3)
+          bad_value(line, section, spec, node, a ? "needs exactly 3 components" : "wrong type, " + toml_type_name(node) + " was given");
+        Real3 out{};
+        for (std::size_t i = 0; i < 3; ++i) {
+          const toml::node& c = *a->get(i);
+          if (c.is_floating_point()) out[i] = c.as_floating_point()->get();
+          else if (c.is_integer()) out[i] = static_cast<double>(c.as_integer()->get());
+          else bad_value(line, section, spec, node, "component " + std::to_string(i + 1) + " is " + toml_type_name(c));
+          if (!std::isfinite(out[i])) bad_value(line, section, spec, node, "component " + std::to_string(i + 1) + " is not finite");
+          if (!spec.range.contains(out[i]))
+            bad_value(line, section, spec, node, "component " + std::to_string(i + 1) + " out of range");
+        }
+        return out;
+      }
+      case ParamType::bool3: {
+        const toml::array* a = node.as_array();
+        if (a == nullptr || a->size() != 3)
+          bad_value(line, section, spec, node, a ? "needs exactly 3 components" : "wrong type, " + toml_type_name(node) + " was given");
+        Bool3 out{};
+        for (std::size_t i = 0; i < 3; ++i) {
+          const toml::node& c = *a->get(i);
+          if (!c.is_boolean()) bad_value(line, section, spec, node, "component " + std::to_string(i + 1) + " is " + toml_type_name(c));
+          out[i] = c.as_boolean()->get();
+        }
+        return out;
+      }
     }
     SPHFDEM_FAIL(internal, "unhandled parameter type");
   }
@@ -136,7 +178,7 @@ struct Reader {
     out.line = header_line;
     for (auto&& [key, node] : table) {
       const std::string k(key.str());
-      const int line = static_cast<int>(key.source().begin.line);
+      const int line = line_of(key.source());
       const ParamSpec* spec = schema.find(k);
       if (spec == nullptr) {
         std::vector<std::string> names;
@@ -145,7 +187,7 @@ struct Reader {
           names.push_back(p.key);
           list += (list.empty() ? "" : ", ") + p.key;
         }
-        SPHFDEM_FAIL(input, prefix(line) << "[" << name << "] unknown key \"" << k << "\""
+        SPHFDEM_FAIL(input, at(key.source()) << "[" << name << "] unknown key \"" << k << "\""
                                          << suggestion(k, names) << "; allowed keys: " << list);
       }
       out.values[k] = convert(name, *spec, node);
@@ -171,15 +213,108 @@ void take(const SectionBinding<T>& binding, const std::map<std::string, SectionV
   scene.echo[binding.schema().name] = binding.echo(*target);
 }
 
+template <class T>
+void take_all(const SectionBinding<T>& binding, const std::map<std::string, std::vector<SectionValues>>& sections,
+              std::vector<T>& target, Scene& scene) {
+  auto it = sections.find(binding.schema().name);
+  if (it == sections.end()) return;
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& values : it->second) {
+    target.push_back(binding.build(values));
+    list.push_back(binding.echo(target.back()));
+  }
+  scene.echo[binding.schema().name] = list;
+}
+
+// A box is a whole number of dp along each axis (within round-off), so that the lattice fills it.
+bool whole_number_of(double length, double dp) {
+  const double n = length / dp;
+  return n >= 1.0 - 1e-9 && std::fabs(n - std::round(n)) <= 1e-6 * std::max(1.0, n);
+}
+
+void check_sph(const Scene& s) {
+  const SphParams& sph = *s.sph;
+  SPHFDEM_REQUIRE(input, s.material.has_value(),
+                  s.where("sph") << "[sph] needs a [material] section (density, EOS, rheology)");
+  SPHFDEM_REQUIRE(input, s.domain.has_value(), s.where("sph") << "[sph] needs a [domain] section (min, max, periodic)");
+  SPHFDEM_REQUIRE(input, !s.fluid_boxes.empty(), s.where("sph") << "[sph] needs at least one [[fluid_box]]");
+  const MaterialParams& m = *s.material;
+  if (m.eos == "us_up") {
+    SPHFDEM_REQUIRE(input, s.lines.count("material.us_up_slope"),
+                    s.where("material") << "[material] eos = \"us_up\" needs us_up_slope (s of Us = c0 + s Up, 1)");
+  }
+  if (m.rheology == "bingham") {
+    SPHFDEM_REQUIRE(input, m.eta0 > 0.0,
+                    s.where("material") << "[material] rheology = \"bingham\" needs eta0 > 0 [Pa s] (Eq. 21)");
+    SPHFDEM_REQUIRE(input, m.consistency > 0.0,
+                    s.where("material") << "[material] rheology = \"bingham\" needs consistency > 0 [Pa s^n] (Eq. 21)");
+  }
+  const DomainParams& d = *s.domain;
+  const double support = 2.0 * sph.h_over_dp * sph.dp;
+  const char* axis = "xyz";
+  for (int a = 0; a < 3; ++a) {
+    SPHFDEM_REQUIRE(input, d.max[a] > d.min[a],
+                    s.where("domain.max") << "[domain] max[" << axis[a] << "] = " << d.max[a] << " m is not above min = "
+                                          << d.min[a] << " m");
+    if (d.periodic[a]) {
+      const double len = d.max[a] - d.min[a];
+      SPHFDEM_REQUIRE(input, whole_number_of(len, sph.dp),
+                      s.where("domain.periodic") << "[domain] periodic along " << axis[a] << ": the length " << len
+                                                 << " m is not a whole number of dp = " << sph.dp << " m");
+      SPHFDEM_REQUIRE(input, len >= 3.0 * support * (1.0 - 1e-12),
+                      s.where("domain.periodic") << "[domain] periodic along " << axis[a] << ": the length " << len
+                                                 << " m is below 3 kernel supports (3 x 2h = " << 3.0 * support
+                                                 << " m); allowed: >= " << 3.0 * support << " m");
+    }
+  }
+  auto check_box = [&](const BoxParams& b, const std::string& key) {
+    for (int a = 0; a < 3; ++a) {
+      const double len = b.max[a] - b.min[a];
+      SPHFDEM_REQUIRE(input, whole_number_of(len, sph.dp),
+                      s.where(key) << "[" << key.substr(0, key.find('.')) << "] " << (b.name.empty() ? "" : b.name + ": ")
+                                   << "extent along " << axis[a] << " is " << len << " m, not a whole number of dp = "
+                                   << sph.dp << " m");
+      SPHFDEM_REQUIRE(input, b.min[a] >= d.min[a] - 1e-9 * sph.dp && b.max[a] <= d.max[a] + 1e-9 * sph.dp,
+                      s.where(key) << "[" << key.substr(0, key.find('.')) << "] " << (b.name.empty() ? "" : b.name + ": ")
+                                   << "the box leaves the [domain] along " << axis[a]);
+    }
+  };
+  for (std::size_t i = 0; i < s.fluid_boxes.size(); ++i) check_box(s.fluid_boxes[i], "fluid_box." + std::to_string(i));
+  for (std::size_t i = 0; i < s.wall_boxes.size(); ++i) check_box(s.wall_boxes[i], "wall_box." + std::to_string(i));
+  auto overlap = [](const BoxParams& a, const BoxParams& b) {
+    for (int k = 0; k < 3; ++k) {
+      if (std::min(a.max[k], b.max[k]) - std::max(a.min[k], b.min[k]) <= 1e-12) return false;
+    }
+    return true;
+  };
+  for (std::size_t i = 0; i < s.fluid_boxes.size(); ++i) {
+    for (std::size_t j = 0; j < s.wall_boxes.size(); ++j) {
+      SPHFDEM_REQUIRE(input, !overlap(s.fluid_boxes[i], s.wall_boxes[j]),
+                      s.where("wall_box." + std::to_string(j)) << "[[wall_box]] #" << j + 1 << " overlaps [[fluid_box]] #"
+                                                               << i + 1 << ": particles would sit on top of each other");
+    }
+  }
+}
+
 // Pass 3: combinations that can be seen to be impossible before any step.
 void check_combinations(const Scene& s, SceneUse use) {
   if (use == SceneUse::run) {
-    const int systems = (s.spring_mass ? 1 : 0) + (s.bar ? 1 : 0);
+    const int systems = (s.spring_mass ? 1 : 0) + (s.bar ? 1 : 0) + (s.sph ? 1 : 0);
     SPHFDEM_REQUIRE(input, systems > 0,
-                    s.file.string() << ":1: nothing to simulate: a scene needs a [spring_mass] or a [bar] section");
+                    s.file.string() << ":1: nothing to simulate: a scene needs a [spring_mass], a [bar] or an [sph] section");
     SPHFDEM_REQUIRE(input, systems == 1,
-                    s.where("bar") << "[spring_mass] and [bar] in one scene: a scene holds one structure; "
-                                      "split it into two scenes");
+                    s.where(s.sph ? "sph" : "bar")
+                        << "[spring_mass], [bar] and [sph] are exclusive in one scene for now (coupling comes "
+                           "later); split it into separate scenes");
+  }
+  if (s.sph) check_sph(s);
+  for (const char* section : {"domain", "fluid_box", "wall_box"}) {
+    const bool present = std::string(section) == "domain" ? s.domain.has_value()
+                         : std::string(section) == "fluid_box" ? !s.fluid_boxes.empty()
+                                                                : !s.wall_boxes.empty();
+    SPHFDEM_REQUIRE(input, !present || s.sph.has_value(),
+                    s.where(std::string(section) == "domain" ? "domain" : std::string(section) + ".0")
+                        << "[" << section << "] is given but there is no [sph] section to use it");
   }
   if (s.run.allow_unstable_dt) {
     SPHFDEM_REQUIRE(input, s.run.dt > 0.0,
@@ -224,13 +359,30 @@ Scene read_table(const toml::table& root, const std::filesystem::path& file, Sce
   }
 
   std::map<std::string, SectionValues> sections;
+  std::map<std::string, std::vector<SectionValues>> repeated;
   for (auto&& [key, node] : root) {
     const std::string k(key.str());
-    const int line = static_cast<int>(key.source().begin.line);
+    const int line = reader.line_of(key.source());
     auto it = std::find_if(schema.begin(), schema.end(), [&](const SectionSchema& s) { return s.name == k; });
     if (it == schema.end()) {
-      SPHFDEM_FAIL(input, reader.prefix(line) << "unknown section or top-level key \"" << k << "\""
-                                              << suggestion(k, names) << "; allowed sections: " << list);
+      SPHFDEM_FAIL(input, reader.at(key.source()) << "unknown section or top-level key \"" << k << "\""
+                                                  << suggestion(k, names) << "; allowed sections: " << list);
+    }
+    if (it->repeated) {
+      SPHFDEM_REQUIRE(input, node.is_array_of_tables(),
+                      reader.at(key.source()) << "\"" << k << "\" is a list of sections: write each one as [[" << k
+                                              << "]] followed by its keys");
+      std::size_t index = 0;
+      for (auto& element : *node.as_array()) {
+        const int el_line = reader.line_of(element.source());
+        const std::string label = k + " #" + std::to_string(index + 1);
+        repeated[k].push_back(reader.read_section(label, *element.as_table(), el_line, *it));
+        const std::string base = k + "." + std::to_string(index);
+        scene.lines[base] = el_line;
+        for (const auto& [pk, pl] : repeated[k].back().lines) scene.lines[base + "." + pk] = pl;
+        ++index;
+      }
+      continue;
     }
     if (!node.is_table()) {
       SPHFDEM_FAIL(input, reader.prefix(line) << "\"" << k << "\" must be a section ([" << k
@@ -260,6 +412,10 @@ Scene read_table(const toml::table& root, const std::filesystem::path& file, Sce
   take(spring_mass_binding(), sections, scene.spring_mass, scene);
   take(bar_binding(), sections, scene.bar, scene);
   take(material_binding(), sections, scene.material, scene);
+  take(sph_binding(), sections, scene.sph, scene);
+  take(domain_binding(), sections, scene.domain, scene);
+  take_all(fluid_box_binding(), repeated, scene.fluid_boxes, scene);
+  take_all(wall_box_binding(), repeated, scene.wall_boxes, scene);
   if (scene.run.name.empty()) scene.run.name = file.stem().string();
   if (run) scene.echo["run"]["name"] = scene.run.name;
 
@@ -269,7 +425,43 @@ Scene read_table(const toml::table& root, const std::filesystem::path& file, Sce
 
 }  // namespace
 
-Scene read_scene_string(const std::string& text, const std::filesystem::path& pretend_file, SceneUse use) {
+void apply_override(toml::table& root, const std::string& text, const std::filesystem::path& file) {
+  const auto eq = text.find('=');
+  SPHFDEM_REQUIRE(input, eq != std::string::npos && eq > 0,
+                  "override \"" << text << "\" must read section.key=value, e.g. sph.dp=0.01");
+  std::string path = text.substr(0, eq);
+  path.erase(path.find_last_not_of(' ') + 1);
+  std::vector<std::string> parts;
+  std::stringstream ss(path);
+  for (std::string part; std::getline(ss, part, '.');) parts.push_back(part);
+  SPHFDEM_REQUIRE(input, parts.size() == 2 || parts.size() == 3,
+                  "override \"" << text << "\": the key must be section.key or section.index.key");
+  toml::table snippet;
+  const std::string origin = "override " + path;
+  try {
+    snippet = toml::parse("value = " + text.substr(eq + 1), origin);
+  } catch (const toml::parse_error& e) {
+    SPHFDEM_FAIL(input, file.string() << " (" << origin << "): the value is not valid TOML: " << e.description());
+  }
+  toml::node* value = snippet.get("value");
+  toml::table* section = nullptr;
+  if (parts.size() == 2) {
+    if (!root.contains(parts[0])) root.insert(parts[0], toml::table{});
+    section = root.get(parts[0])->as_table();
+    SPHFDEM_REQUIRE(input, section != nullptr, "override \"" << text << "\": " << parts[0] << " is not a section");
+  } else {
+    toml::array* list = root.contains(parts[0]) ? root.get(parts[0])->as_array() : nullptr;
+    const std::size_t index = static_cast<std::size_t>(std::stoul(parts[1]));
+    SPHFDEM_REQUIRE(input, list != nullptr && index < list->size(),
+                    "override \"" << text << "\": the scene has no [[" << parts[0] << "]] number " << index
+                                   << " (counting from 0)");
+    section = list->get(index)->as_table();
+  }
+  section->insert_or_assign(parts.back(), std::move(*value));
+}
+
+Scene read_scene_string(const std::string& text, const std::filesystem::path& pretend_file, SceneUse use,
+                        const SceneOverrides& overrides) {
   toml::table root;
   try {
     root = toml::parse(text, pretend_file.string());
@@ -277,15 +469,18 @@ Scene read_scene_string(const std::string& text, const std::filesystem::path& pr
     SPHFDEM_FAIL(input, pretend_file.string() << ":" << e.source().begin.line << ":" << e.source().begin.column
                                               << ": TOML syntax error: " << e.description());
   }
-  return read_table(root, pretend_file, use);
+  for (const auto& o : overrides) apply_override(root, o, pretend_file);
+  Scene scene = read_table(root, pretend_file, use);
+  if (!overrides.empty()) scene.echo["overrides"] = overrides;
+  return scene;
 }
 
-Scene read_scene(const std::filesystem::path& file, SceneUse use) {
+Scene read_scene(const std::filesystem::path& file, SceneUse use, const SceneOverrides& overrides) {
   std::ifstream in(file, std::ios::binary);
   SPHFDEM_REQUIRE(input, in.good(), file.string() << ": cannot open the scene file");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  return read_scene_string(buffer.str(), file, use);
+  return read_scene_string(buffer.str(), file, use, overrides);
 }
 
 }  // namespace sphfdem

@@ -17,6 +17,7 @@ struct MeshFields {
   int nodes_per_cell = 2;
   std::vector<long> cells;                // nodes_per_cell node indices per cell
   std::vector<std::pair<std::string, std::vector<double>>> node_fields;
+  std::vector<std::pair<std::string, std::vector<double>>> node_vectors;  // 3 values per node
   std::vector<std::pair<std::string, std::vector<double>>> element_fields;
 };
 

@@ -6,12 +6,15 @@ namespace sphfdem::verification {
 
 CaseResult run_hugoniot_eos(const CaseContext&);
 CaseResult run_central_difference_stability(const CaseContext&);
+CaseResult run_poiseuille_bingham(const CaseContext&);
 
 const std::vector<CaseInfo>& all_cases() {
   static const std::vector<CaseInfo> cases = {
       {"hugoniot_eos", "Us-Up Mie-Grueneisen EOS on its Hugoniot (Eq. 13-20)", &run_hugoniot_eos, false},
       {"central_difference_stability", "critical step of the central-difference integrator (Eq. 28-32)",
        &run_central_difference_stability, false},
+      {"poiseuille_bingham", "plane Poiseuille flow, Newtonian and Bingham (Eq. 21), against closed forms",
+       &run_poiseuille_bingham, false},
   };
   return cases;
 }

@@ -1,0 +1,28 @@
+#pragma once
+// The EOS of an SPH material, one of the models the scene can name: Tait or Us-Up
+// Mie-Grueneisen. Evaluated once per particle per step, never per pair.
+#include <variant>
+
+#include "scene/scene.hpp"
+#include "sph/eos_tait.hpp"
+#include "sph/eos_us_up.hpp"
+
+namespace sphfdem {
+
+class FluidEos {
+ public:
+  explicit FluidEos(const MaterialParams& m);
+  double pressure(double rho, double e) const;
+  double sound_speed(double rho, double e) const;
+  double density_from_pressure(double p) const;  // at e = 0, for wall particles
+  bool admissible(double rho) const;
+  bool depends_on_energy() const;
+  double reference_density() const { return rho0_; }
+  double reference_sound_speed() const { return c0_; }
+
+ private:
+  std::variant<TaitEos, UsUpEos> model_;
+  double rho0_, c0_, background_;
+};
+
+}  // namespace sphfdem

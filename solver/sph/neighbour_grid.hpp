@@ -1,0 +1,86 @@
+#pragma once
+// Uniform cell grid for neighbour search, rebuilt every step by a counting sort (O(N), no
+// allocation once sized). Cells are at least one kernel support wide, so a particle's
+// neighbours lie in the 27 cells around its own. Periodic axes wrap, with the image shift
+// applied to the separation. Neighbours are visited in a fixed order — cells in z, y, x
+// order of offsets, then particles in counting-sort order — so every sum over neighbours is
+// the same on any thread count (DESIGN.md §4).
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "scene/parameter.hpp"
+
+namespace sphfdem {
+
+class NeighbourGrid {
+ public:
+  NeighbourGrid(const Real3& min, const Real3& max, const Bool3& periodic, double support);
+
+  // Sorts particles 0..n-1 into cells.
+  void build(const double* x, const double* y, const double* z, std::size_t n);
+
+  // Calls f(j, dx, dy, dz, r2) for every particle j within the support of point (px, py, pz),
+  // with (dx, dy, dz) = p - x_j (periodic image applied) and r2 = |p - x_j|^2 < support^2.
+  template <class F>
+  void for_each_neighbour(double px, double py, double pz, const double* x, const double* y, const double* z,
+                          F&& f) const {
+    const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
+    for (int dk = -1; dk <= 1; ++dk) {
+      int k = c2 + dk;
+      double sz = 0.0;
+      if (!wrap(k, sz, 2)) continue;
+      for (int dj = -1; dj <= 1; ++dj) {
+        int j = c1 + dj;
+        double sy = 0.0;
+        if (!wrap(j, sy, 1)) continue;
+        for (int di = -1; di <= 1; ++di) {
+          int i = c0 + di;
+          double sx = 0.0;
+          if (!wrap(i, sx, 0)) continue;
+          const std::size_t cell = (static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i;
+          for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
+            const std::uint32_t q = sorted_[s];
+            const double dx = px - x[q] + sx, dy = py - y[q] + sy, dz = pz - z[q] + sz;
+            const double r2 = dx * dx + dy * dy + dz * dz;
+            if (r2 < support2_) f(q, dx, dy, dz, r2);
+          }
+        }
+      }
+    }
+  }
+
+  // Particle indices in cell order (the order the arrays are permuted to when reordering).
+  const std::vector<std::uint32_t>& sorted() const { return sorted_; }
+  std::array<int, 3> cells() const { return n_; }
+  double cell_size(int axis) const { return size_[axis]; }
+
+ private:
+  int cell_coord(double v, int axis) const {
+    int c = static_cast<int>((v - min_[axis]) * inv_size_[axis]);
+    if (v < min_[axis]) c = 0;  // outside a closed side: the edge cell (distances still checked)
+    return c < 0 ? 0 : (c >= n_[axis] ? n_[axis] - 1 : c);
+  }
+  // Maps a neighbour cell coordinate into the grid; false if it lies beyond a closed side.
+  bool wrap(int& c, double& shift, int axis) const {
+    if (c >= 0 && c < n_[axis]) return true;
+    if (!periodic_[axis]) return false;
+    if (c < 0) {
+      c += n_[axis];
+      shift = length_[axis];
+    } else {
+      c -= n_[axis];
+      shift = -length_[axis];
+    }
+    return true;
+  }
+
+  Real3 min_{};
+  std::array<double, 3> length_{}, size_{}, inv_size_{};
+  std::array<int, 3> n_{};
+  Bool3 periodic_{};
+  double support2_ = 0.0;
+  std::vector<std::uint32_t> cell_start_, sorted_, cell_of_, fill_;
+};
+
+}  // namespace sphfdem

@@ -1,0 +1,401 @@
+#include "sph/sph_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.hpp"
+#include "core/fixed_order_sum.hpp"
+
+namespace sphfdem {
+
+void ParticleArrays::resize(std::size_t n) {
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &ax, &ay, &az, &rho, &drho, &e, &de, &p, &mass, &mu,
+                  &shear_rate, &laplacian_scale})
+    v->assign(n, 0.0);
+  id.assign(n, 0);
+}
+
+void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
+                             std::vector<std::int64_t>& scratch_id) {
+  const std::size_t n = size();
+  scratch.resize(n);
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &ax, &ay, &az, &rho, &drho, &e, &de, &p, &mass, &mu,
+                  &shear_rate, &laplacian_scale}) {
+    for (std::size_t i = 0; i < n; ++i) scratch[i] = (*v)[order[i]];
+    v->swap(scratch);
+  }
+  scratch_id.resize(n);
+  for (std::size_t i = 0; i < n; ++i) scratch_id[i] = id[order[i]];
+  id.swap(scratch_id);
+}
+
+namespace {
+
+double support_of(const Scene& s) { return 2.0 * s.sph->h_over_dp * s.sph->dp; }
+
+// Lattice sites (min + (i + 1/2) dp) of a box.
+template <class F>
+void lattice(const BoxParams& b, double dp, F&& f) {
+  long n[3];
+  for (int a = 0; a < 3; ++a) n[a] = std::lround((b.max[a] - b.min[a]) / dp);
+  for (long k = 0; k < n[2]; ++k)
+    for (long j = 0; j < n[1]; ++j)
+      for (long i = 0; i < n[0]; ++i)
+        f(b.min[0] + (i + 0.5) * dp, b.min[1] + (j + 0.5) * dp, b.min[2] + (k + 0.5) * dp);
+}
+
+}  // namespace
+
+SphSystem::SphSystem(const Scene& scene)
+    : params_(*scene.sph),
+      material_(*scene.material),
+      domain_(*scene.domain),
+      eos_(*scene.material),
+      rheology_(*scene.material),
+      kernel_type_(kernel_from_name(scene.sph->kernel)),
+      h_(scene.sph->h_over_dp * scene.sph->dp),
+      energy_(eos_.depends_on_energy()),
+      body_(scene.sph->body_acceleration),
+      grid_(scene.domain->min, scene.domain->max, scene.domain->periodic, support_of(scene)) {
+  generate(scene);
+}
+
+void SphSystem::generate(const Scene& scene) {
+  const double dp = params_.dp, rho0 = eos_.reference_density(), m = rho0 * dp * dp * dp;
+  std::vector<std::array<double, 6>> fluid, wall;
+  for (const auto& b : scene.fluid_boxes)
+    lattice(b, dp, [&](double x, double y, double z) { fluid.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
+  for (const auto& b : scene.wall_boxes)
+    lattice(b, dp, [&](double x, double y, double z) { wall.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
+  SPHFDEM_REQUIRE(input, !fluid.empty(), scene.where("fluid_box.0") << "the [[fluid_box]] sections hold no particle");
+  SPHFDEM_REQUIRE(input, fluid.size() + wall.size() < (1ull << 31),
+                  scene.file.string() << ": " << fluid.size() + wall.size() << " particles is more than this build handles");
+  p_.fluid = fluid.size();
+  p_.wall = wall.size();
+  p_.resize(p_.size());
+  for (std::size_t i = 0; i < p_.size(); ++i) {
+    const auto& s = i < p_.fluid ? fluid[i] : wall[i - p_.fluid];
+    p_.x[i] = s[0], p_.y[i] = s[1], p_.z[i] = s[2];
+    p_.vx[i] = s[3], p_.vy[i] = s[4], p_.vz[i] = s[5];
+    if (i >= p_.fluid) p_.wx[i] = s[3], p_.wy[i] = s[4], p_.wz[i] = s[5];
+    p_.rho[i] = rho0;
+    p_.mass[i] = m;
+    p_.id[i] = static_cast<std::int64_t>(i);
+  }
+}
+
+void SphSystem::compute_rates() {
+  if (kernel_type_ == KernelType::cubic_spline) rates(CubicSplineKernel(h_));
+  else rates(WendlandC2Kernel(h_));
+}
+
+template <class K>
+void SphSystem::rates(const K& kernel) {
+  ParticleArrays& P = p_;
+  const long nf = static_cast<long>(P.fluid), n = static_cast<long>(P.size());
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+  const double h = h_, eta2 = 0.01 * h * h;
+  const double alpha = params_.artificial_viscosity;
+  const double delta_term = params_.density_diffusion * h * eos_.reference_sound_speed();
+  const Real3 g = body_;
+
+  // 1. Fluid pressures from the EOS. An inadmissible density gives NaN, which the run's health
+  // check reports with the particle's state (exceptions must not leave a parallel region).
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) {
+    try {
+      P.p[i] = eos_.admissible(P.rho[i]) ? eos_.pressure(P.rho[i], P.e[i]) : NAN;
+    } catch (const Error&) {
+      P.p[i] = NAN;
+    }
+  }
+
+  // 2. Neighbour grid over every particle.
+  grid_.build(x, y, z, P.size());
+
+  // 3. Walls (Adami et al. 2012): pressure from the fluid around, with the body force's
+  // hydrostatic part, and the velocity mirrored for no-slip.
+#pragma omp parallel for schedule(static)
+  for (long w = nf; w < n; ++w) {
+    double sw = 0.0, svx = 0.0, svy = 0.0, svz = 0.0, sp = 0.0, srho_r = 0.0;
+    grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+      if (static_cast<long>(j) >= nf) return;
+      const double wgt = kernel.w(std::sqrt(r2));
+      sw += wgt;
+      svx += P.vx[j] * wgt, svy += P.vy[j] * wgt, svz += P.vz[j] * wgt;
+      sp += P.p[j] * wgt;
+      srho_r += P.rho[j] * (g[0] * dx + g[1] * dy + g[2] * dz) * wgt;
+    });
+    if (sw > 0.0) {
+      P.p[w] = (sp + srho_r) / sw;
+      P.vx[w] = 2.0 * P.wx[w] - svx / sw;
+      P.vy[w] = 2.0 * P.wy[w] - svy / sw;
+      P.vz[w] = 2.0 * P.wz[w] - svz / sw;
+    } else {
+      P.p[w] = material_.background_pressure;
+      P.vx[w] = P.wx[w], P.vy[w] = P.wy[w], P.vz[w] = P.wz[w];
+    }
+    P.rho[w] = eos_.density_from_pressure(P.p[w]);
+  }
+
+  // 4. Fluid: continuity with optional density diffusion, velocity gradient -> shear rate ->
+  // viscosity (Eq. 21). Two discrete moments are gathered on the way:
+  //  - B = -sum V_j F x_ij (x) x_ij, which corrects the velocity gradient to be exact for linear
+  //    fields (Bonet & Lok 1999), and
+  //  - the scalar -sum V_j F r^4/(r^2 + eta^2) / 3, which renormalises Morris' Laplacian to be
+  //    exact for quadratic fields (after Fatehi & Manzari 2011). On a lattice at h/dp = 1.3 both
+  //    differ from their continuous values by a few per cent, an error that does not vanish as
+  //    dp -> 0 at fixed h/dp.
+  const bool correct = params_.kernel_correction;
+  long long pairs = 0;
+#pragma omp parallel for schedule(static) reduction(+ : pairs)
+  for (long i = 0; i < nf; ++i) {
+    const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i];
+    double drho = 0.0, g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
+    double b00 = 0, b01 = 0, b02 = 0, b11 = 0, b12 = 0, b22 = 0, lap = 0;
+    long count = 0;
+    grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+      if (static_cast<long>(j) == i) return;
+      ++count;
+      const double f = kernel.grad_factor(std::sqrt(r2));
+      const bool wall = static_cast<long>(j) >= nf;
+      // continuity: walls move with their prescribed velocity
+      const double cvx = wall ? P.wx[j] : P.vx[j], cvy = wall ? P.wy[j] : P.vy[j], cvz = wall ? P.wz[j] : P.vz[j];
+      drho += P.mass[j] * f * ((vxi - cvx) * dx + (vyi - cvy) * dy + (vzi - cvz) * dz);
+      const double vol = P.mass[j] / P.rho[j];
+      if (!wall && delta_term > 0.0) drho -= delta_term * 2.0 * (P.rho[j] - rhoi) * f * vol;
+      // velocity gradient: walls carry the mirrored no-slip velocity
+      const double ux = (P.vx[j] - vxi) * vol * f, uy = (P.vy[j] - vyi) * vol * f, uz = (P.vz[j] - vzi) * vol * f;
+      g00 += ux * dx, g01 += ux * dy, g02 += ux * dz;
+      g10 += uy * dx, g11 += uy * dy, g12 += uy * dz;
+      g20 += uz * dx, g21 += uz * dy, g22 += uz * dz;
+      const double vf = -vol * f;
+      b00 += vf * dx * dx, b01 += vf * dx * dy, b02 += vf * dx * dz;
+      b11 += vf * dy * dy, b12 += vf * dy * dz, b22 += vf * dz * dz;
+      lap += vf * r2 * r2 / (r2 + eta2);
+    });
+    pairs += count;
+    P.drho[i] = drho;
+    if (correct) {
+      // G <- G B^-1 where B is symmetric; skipped where B is near singular (free surfaces).
+      const double c00 = b11 * b22 - b12 * b12, c01 = b02 * b12 - b01 * b22, c02 = b01 * b12 - b02 * b11;
+      const double det = b00 * c00 + b01 * c01 + b02 * c02;
+      if (det > 1e-3) {
+        const double c11 = b00 * b22 - b02 * b02, c12 = b01 * b02 - b00 * b12, c22 = b00 * b11 - b01 * b01;
+        const double id = 1.0 / det;
+        const double i00 = c00 * id, i01 = c01 * id, i02 = c02 * id, i11 = c11 * id, i12 = c12 * id, i22 = c22 * id;
+        const double h00 = g00 * i00 + g01 * i01 + g02 * i02, h01 = g00 * i01 + g01 * i11 + g02 * i12,
+                     h02 = g00 * i02 + g01 * i12 + g02 * i22;
+        const double h10 = g10 * i00 + g11 * i01 + g12 * i02, h11 = g10 * i01 + g11 * i11 + g12 * i12,
+                     h12 = g10 * i02 + g11 * i12 + g12 * i22;
+        const double h20 = g20 * i00 + g21 * i01 + g22 * i02, h21 = g20 * i01 + g21 * i11 + g22 * i12,
+                     h22 = g20 * i02 + g21 * i12 + g22 * i22;
+        g00 = h00, g01 = h01, g02 = h02, g10 = h10, g11 = h11, g12 = h12, g20 = h20, g21 = h21, g22 = h22;
+      }
+    }
+    P.laplacian_scale[i] = correct && lap > 0.1 ? 3.0 / lap : 1.0;
+    const double d01 = 0.5 * (g01 + g10), d02 = 0.5 * (g02 + g20), d12 = 0.5 * (g12 + g21);
+    const double dd = g00 * g00 + g11 * g11 + g22 * g22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12);
+    P.shear_rate[i] = std::sqrt(2.0 * dd);
+    P.mu[i] = rheology_.viscosity(P.shear_rate[i]);
+  }
+
+  // 5. Fluid: momentum (symmetric pressure, Morris viscosity, artificial viscosity, body force)
+  // and, for an energy-dependent EOS, internal energy.
+  const bool energy = energy_;
+  std::vector<double>& sound = scratch_;
+  sound.resize(static_cast<std::size_t>(n));
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) {
+    try {
+      sound[i] = eos_.admissible(P.rho[i]) ? eos_.sound_speed(P.rho[i], P.e[i]) : NAN;
+    } catch (const Error&) {
+      sound[i] = NAN;
+    }
+  }
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) {
+    const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i], mui = P.mu[i];
+    const double pi_term = P.p[i] / (rhoi * rhoi), ci = sound[i], li = P.laplacian_scale[i];
+    double axi = 0.0, ayi = 0.0, azi = 0.0, dei = 0.0;
+    grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+      if (static_cast<long>(j) == i) return;
+      const bool wall = static_cast<long>(j) >= nf;
+      const double f = kernel.grad_factor(std::sqrt(r2));
+      const double rhoj = P.rho[j], mj = P.mass[j];
+      const double vx = vxi - P.vx[j], vy = vyi - P.vy[j], vz = vzi - P.vz[j];
+      const double vdotr = vx * dx + vy * dy + vz * dz;
+      double pij = pi_term + P.p[j] / (rhoj * rhoj);
+      if (alpha > 0.0 && vdotr < 0.0) {
+        const double muij = h * vdotr / (r2 + eta2);
+        const double cbar = 0.5 * (ci + (wall ? ci : sound[j]));
+        pij += -alpha * cbar * muij / (0.5 * (rhoi + rhoj));
+      }
+      const double pf = -mj * pij * f;
+      const double muj = wall ? mui : P.mu[j];
+      const double scale = 0.5 * (li + (wall ? li : P.laplacian_scale[j]));  // symmetric: momentum kept
+      const double vf = scale * mj * (mui + muj) * r2 * f / (rhoi * rhoj * (r2 + eta2));
+      axi += pf * dx + vf * vx;
+      ayi += pf * dy + vf * vy;
+      azi += pf * dz + vf * vz;
+      if (energy) dei += 0.5 * mj * pij * vdotr * f;
+    });
+    P.ax[i] = axi + g[0];
+    P.ay[i] = ayi + g[1];
+    P.az[i] = azi + g[2];
+    P.de[i] = dei;
+  }
+  pairs_ += pairs;
+
+  double mu_max = 0.0;
+#pragma omp parallel for schedule(static) reduction(max : mu_max)
+  for (long i = 0; i < nf; ++i) mu_max = std::max(mu_max, P.mu[i]);
+  max_mu_ = mu_max;
+}
+
+double SphSystem::stable_step() const {
+  const ParticleArrays& P = p_;
+  const long nf = static_cast<long>(P.fluid);
+  double signal = 0.0, accel = 0.0, rho_min = INFINITY;
+#pragma omp parallel for schedule(static) reduction(max : signal, accel) reduction(min : rho_min)
+  for (long i = 0; i < nf; ++i) {
+    const double v = std::sqrt(P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]);
+    double c = eos_.reference_sound_speed();
+    try {
+      if (eos_.admissible(P.rho[i])) c = eos_.sound_speed(P.rho[i], P.e[i]);
+    } catch (const Error&) {
+    }
+    signal = std::max(signal, c + v);
+    accel = std::max(accel, std::sqrt(P.ax[i] * P.ax[i] + P.ay[i] * P.ay[i] + P.az[i] * P.az[i]));
+    rho_min = std::min(rho_min, P.rho[i]);
+  }
+  double dt = params_.cfl * h_ / signal;
+  if (accel > 0.0) dt = std::min(dt, params_.force_factor * std::sqrt(h_ / accel));
+  if (max_mu_ > 0.0) dt = std::min(dt, params_.viscous_factor * h_ * h_ * rho_min / max_mu_);
+  return dt;
+}
+
+void SphSystem::kick(double dt) {
+  ParticleArrays& P = p_;
+  const long nf = static_cast<long>(P.fluid);
+  const bool energy = energy_;
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) {
+    P.vx[i] += dt * P.ax[i];
+    P.vy[i] += dt * P.ay[i];
+    P.vz[i] += dt * P.az[i];
+    P.rho[i] += dt * P.drho[i];
+    if (energy) P.e[i] += dt * P.de[i];
+  }
+}
+
+void SphSystem::drift(double dt) {
+  ParticleArrays& P = p_;
+  const long nf = static_cast<long>(P.fluid);
+  const Real3 lo = domain_.min, hi = domain_.max;
+  const Bool3 per = domain_.periodic;
+  double* pos[3] = {P.x.data(), P.y.data(), P.z.data()};
+  const double* vel[3] = {P.vx.data(), P.vy.data(), P.vz.data()};
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      double v = pos[a][i] + dt * vel[a][i];
+      if (per[a]) {
+        const double len = hi[a] - lo[a];
+        if (v >= hi[a]) v -= len;
+        else if (v < lo[a]) v += len;
+      }
+      pos[a][i] = v;
+    }
+  }
+}
+
+void SphSystem::reorder() {
+  // Permute into cell order within the fluid and the wall blocks; ids travel along.
+  grid_.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.size());
+  std::vector<std::uint32_t> order;
+  order.reserve(p_.size());
+  for (std::uint32_t q : grid_.sorted())
+    if (q < p_.fluid) order.push_back(q);
+  for (std::uint32_t q : grid_.sorted())
+    if (q >= p_.fluid) order.push_back(q);
+  p_.permute(order, scratch_, scratch_id_);
+}
+
+std::size_t SphSystem::first_bad_particle() const {
+  const ParticleArrays& P = p_;
+  const double lo = params_.density_min_ratio * eos_.reference_density();
+  const double hi = params_.density_max_ratio * eos_.reference_density();
+  for (std::size_t i = 0; i < P.fluid; ++i) {
+    const bool finite = std::isfinite(P.x[i]) && std::isfinite(P.y[i]) && std::isfinite(P.z[i]) &&
+                        std::isfinite(P.vx[i]) && std::isfinite(P.vy[i]) && std::isfinite(P.vz[i]) &&
+                        std::isfinite(P.rho[i]) && std::isfinite(P.p[i]);
+    if (!finite || P.rho[i] < lo || P.rho[i] > hi || !eos_.admissible(P.rho[i])) return i;
+  }
+  return P.size();
+}
+
+std::string SphSystem::describe(std::size_t i) const {
+  const ParticleArrays& P = p_;
+  char b[512];
+  std::snprintf(b, sizeof b,
+                "particle %lld at (%.6g, %.6g, %.6g) m: velocity (%.6g, %.6g, %.6g) m/s, density %.6g kg/m^3 "
+                "(allowed %.6g to %.6g by [sph] density_min_ratio/density_max_ratio), pressure %.6g Pa",
+                static_cast<long long>(P.id[i]), P.x[i], P.y[i], P.z[i], P.vx[i], P.vy[i], P.vz[i], P.rho[i],
+                params_.density_min_ratio * eos_.reference_density(),
+                params_.density_max_ratio * eos_.reference_density(), P.p[i]);
+  return b;
+}
+
+SphDiagnostics SphSystem::diagnostics() const {
+  const ParticleArrays& P = p_;
+  const std::size_t nf = P.fluid;
+  std::vector<double> ke(nf), power(nf), mom(nf), mass(nf);
+  double vmax = 0.0;
+  for (std::size_t i = 0; i < nf; ++i) {
+    const double v2 = P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i];
+    ke[i] = 0.5 * P.mass[i] * v2;
+    power[i] = P.mass[i] / P.rho[i] * P.mu[i] * P.shear_rate[i] * P.shear_rate[i];
+    mom[i] = P.mass[i] * P.vx[i];
+    mass[i] = P.mass[i];
+    vmax = std::max(vmax, std::sqrt(v2));
+  }
+  SphDiagnostics d;
+  d.kinetic_energy = pairwise_sum(ke);
+  d.viscous_power = pairwise_sum(power);
+  d.mean_vx = pairwise_sum(mom) / pairwise_sum(mass);
+  d.max_speed = vmax;
+  return d;
+}
+
+MeshFields SphSystem::mesh_fields() const {
+  const ParticleArrays& P = p_;
+  const std::size_t n = P.size();
+  MeshFields m;
+  m.topology = "Polyvertex";
+  m.nodes_per_cell = 1;
+  m.positions.resize(3 * n);
+  std::vector<double> vel(3 * n), kind(n), id(n);
+  m.cells.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    m.positions[3 * i] = P.x[i], m.positions[3 * i + 1] = P.y[i], m.positions[3 * i + 2] = P.z[i];
+    vel[3 * i] = P.vx[i], vel[3 * i + 1] = P.vy[i], vel[3 * i + 2] = P.vz[i];
+    kind[i] = i < P.fluid ? 0.0 : 1.0;
+    id[i] = static_cast<double>(P.id[i]);
+    m.cells[i] = static_cast<long>(i);
+  }
+  m.node_vectors.push_back({"velocity", std::move(vel)});
+  m.node_fields.push_back({"density", P.rho});
+  m.node_fields.push_back({"pressure", P.p});
+  m.node_fields.push_back({"viscosity", P.mu});
+  m.node_fields.push_back({"shear_rate", P.shear_rate});
+  m.node_fields.push_back({"wall", std::move(kind)});
+  m.node_fields.push_back({"id", std::move(id)});
+  if (energy_) m.node_fields.push_back({"internal_energy", P.e});
+  return m;
+}
+
+}  // namespace sphfdem

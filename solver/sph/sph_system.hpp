@@ -1,0 +1,99 @@
+#pragma once
+// Weakly compressible SPH of the flowing material (Bao et al. 2023, Section 3.1):
+//   continuity (Eq. 10) with optional delta-SPH density diffusion (Molteni & Colagrossi 2009);
+//   momentum (Eq. 11) with the symmetric pressure term, Morris et al. 1997's laminar viscosity
+//   with a per-particle viscosity from the rheology (Eq. 21), optional Monaghan artificial
+//   viscosity, and a body force;
+//   internal energy (Eq. 12) only when the EOS depends on it;
+//   fixed no-slip wall particles after Adami, Hu & Adams 2012 (J. Comput. Phys. 231:7057).
+// Particles are stored as structure of arrays: fluid first, walls after. Every loop is a
+// gather over a particle's neighbours in the grid's fixed order: results do not depend on the
+// thread count.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "scene/scene.hpp"
+#include "sph/fluid_eos.hpp"
+#include "sph/kernel.hpp"
+#include "sph/neighbour_grid.hpp"
+#include "sph/rheology.hpp"
+#include "time/mechanical_system.hpp"
+
+namespace sphfdem {
+
+struct ParticleArrays {
+  std::size_t fluid = 0, wall = 0;
+  std::vector<double> x, y, z;          // position [m]
+  std::vector<double> vx, vy, vz;       // velocity [m/s]; walls: the extrapolated no-slip velocity
+  std::vector<double> wx, wy, wz;       // walls: prescribed wall velocity [m/s]
+  std::vector<double> ax, ay, az;       // acceleration [m/s^2]
+  std::vector<double> rho, drho;        // density [kg/m^3] and its rate
+  std::vector<double> e, de;            // specific internal energy [J/kg] and rate (energy EOS only)
+  std::vector<double> p;                // pressure [Pa]
+  std::vector<double> mass;             // [kg]
+  std::vector<double> mu;               // viscosity [Pa s]
+  std::vector<double> shear_rate;       // sqrt(2 D:D) [1/s]
+  std::vector<double> laplacian_scale;  // renormalisation of the viscous term [1]
+  std::vector<std::int64_t> id;         // stable identity, kept through reordering
+  std::size_t size() const { return fluid + wall; }
+  void resize(std::size_t n);
+  // Applies a permutation within the fluid block and within the wall block.
+  void permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
+               std::vector<std::int64_t>& scratch_id);
+};
+
+struct SphDiagnostics {
+  double kinetic_energy = 0.0;   // [J], fluid
+  double max_speed = 0.0;        // [m/s], fluid
+  double viscous_power = 0.0;    // [W], sum of V mu gamma_dot^2 over the fluid
+  double mean_vx = 0.0;          // [m/s], fluid mass-weighted
+};
+
+class SphSystem {
+ public:
+  explicit SphSystem(const Scene& scene);
+
+  // Rates at the current state: pressures, wall extrapolation, shear rates and viscosities,
+  // density and energy rates, accelerations.
+  void compute_rates();
+  // Largest step allowed by the acoustic (CFL), force and viscous limits at the current rates.
+  double stable_step() const;
+  void kick(double dt);   // v += dt a, rho += dt drho (fluid)
+  void drift(double dt);  // x += dt v (fluid), wrapped on periodic axes
+  void reorder();         // permute arrays into grid-cell order (memory locality)
+
+  // Index of the first fluid particle whose state is not admissible, or size() if none.
+  std::size_t first_bad_particle() const;
+  std::string describe(std::size_t i) const;
+  SphDiagnostics diagnostics() const;
+
+  MeshFields mesh_fields() const;
+  const ParticleArrays& particles() const { return p_; }
+  double smoothing_length() const { return h_; }
+  double rest_density() const { return eos_.reference_density(); }
+  bool energy_equation() const { return energy_; }
+  long long pair_evaluations() const { return pairs_; }
+
+ private:
+  template <class K> void rates(const K& kernel);
+  void generate(const Scene& scene);
+
+  SphParams params_;
+  MaterialParams material_;
+  DomainParams domain_;
+  FluidEos eos_;
+  Rheology rheology_;
+  KernelType kernel_type_;
+  double h_;
+  bool energy_;
+  Real3 body_{};
+  ParticleArrays p_;
+  NeighbourGrid grid_;
+  std::vector<double> scratch_;
+  std::vector<std::int64_t> scratch_id_;
+  long long pairs_ = 0;
+  double max_mu_ = 0.0;
+};
+
+}  // namespace sphfdem

@@ -1,0 +1,170 @@
+// SPH building blocks: kernels (partition of unity, gradient consistency), the neighbour grid
+// against brute force (periodic wrap included), Tait EOS, rheology at its branch points.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <set>
+
+#include "core/random.hpp"
+#include "sph/eos_tait.hpp"
+#include "sph/kernel.hpp"
+#include "sph/neighbour_grid.hpp"
+#include "sph/rheology.hpp"
+
+namespace sphfdem {
+namespace {
+
+// Sums over a cubic lattice of spacing dp around a point offset by `shift` from a site.
+template <class K>
+void lattice_sums(const K& k, double dp, const double shift[3], double& sum_w, double grad[3], double moment[3][3]) {
+  sum_w = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    grad[a] = 0.0;
+    for (int b = 0; b < 3; ++b) moment[a][b] = 0.0;
+  }
+  const int n = static_cast<int>(std::ceil(k.support() / dp)) + 1;
+  const double vol = dp * dp * dp;
+  for (int i = -n; i <= n; ++i)
+    for (int j = -n; j <= n; ++j)
+      for (int l = -n; l <= n; ++l) {
+        const double d[3] = {shift[0] - i * dp, shift[1] - j * dp, shift[2] - l * dp};
+        const double r = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        sum_w += vol * k.w(r);
+        const double f = r > 0 ? k.grad_factor(r) : 0.0;
+        for (int a = 0; a < 3; ++a) {
+          grad[a] += vol * f * d[a];
+          for (int b = 0; b < 3; ++b) moment[a][b] += -vol * f * d[a] * d[b];
+        }
+      }
+}
+
+template <class K>
+void check_kernel(const K& k, double dp, double tol_unity, double tol_moment) {
+  const double shifts[3][3] = {{0, 0, 0}, {0.3 * dp, 0.1 * dp, -0.2 * dp}, {0.5 * dp, 0.5 * dp, 0.5 * dp}};
+  for (const auto& s : shifts) {
+    double w, g[3], m[3][3];
+    lattice_sums(k, dp, s, w, g, m);
+    EXPECT_NEAR(w, 1.0, tol_unity) << "partition of unity";
+    for (int a = 0; a < 3; ++a) {
+      EXPECT_NEAR(g[a], 0.0, tol_unity / dp) << "sum of gradients";
+      for (int b = 0; b < 3; ++b) EXPECT_NEAR(m[a][b], a == b ? 1.0 : 0.0, tol_moment) << "gradient consistency";
+    }
+  }
+}
+
+TEST(Kernel, NormalisedInTheContinuum) {
+  // Radial integral of W over the support is 1 (midpoint rule, fine).
+  for (int type = 0; type < 2; ++type) {
+    const double h = 0.7;
+    double integral = 0.0;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+      const double r = (i + 0.5) * 2.0 * h / n;
+      const double w = type == 0 ? CubicSplineKernel(h).w(r) : WendlandC2Kernel(h).w(r);
+      integral += 4.0 * std::numbers::pi * r * r * w * 2.0 * h / n;
+    }
+    EXPECT_NEAR(integral, 1.0, 1e-9) << type;
+  }
+}
+
+TEST(Kernel, GradFactorIsTheDerivative) {
+  const double h = 0.5, r = 0.37, e = 1e-6;
+  const CubicSplineKernel c(h);
+  const WendlandC2Kernel w(h);
+  EXPECT_NEAR(c.grad_factor(r) * r, (c.w(r + e) - c.w(r - e)) / (2 * e), 1e-6);
+  EXPECT_NEAR(w.grad_factor(r) * r, (w.w(r + e) - w.w(r - e)) / (2 * e), 1e-6);
+  EXPECT_EQ(c.w(2.0 * h), 0.0);
+  EXPECT_EQ(w.grad_factor(2.0 * h), 0.0);
+}
+
+TEST(Kernel, PartitionOfUnityAndGradientConsistencyOnALattice) {
+  // On a lattice at the scene default h = 1.3 dp the discrete sums hold to a few per cent
+  // (which is why the solver corrects gradients); at h = 2 dp to a fraction of one.
+  check_kernel(WendlandC2Kernel(1.3), 1.0, 0.03, 0.05);
+  check_kernel(CubicSplineKernel(1.3), 1.0, 0.03, 0.05);
+  check_kernel(WendlandC2Kernel(2.0), 1.0, 0.002, 0.005);
+}
+
+TEST(NeighbourGrid, MatchesBruteForceWithPeriodicWrap) {
+  const Real3 lo{0.0, 0.0, 0.0}, hi{1.0, 0.8, 0.9};
+  const Bool3 periodic{true, false, true};
+  const double support = 0.2;
+  Random rng(5);
+  const std::size_t n = 3000;
+  std::vector<double> x(n), y(n), z(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = rng.uniform(0, 1), y[i] = rng.uniform(0, 0.8), z[i] = rng.uniform(0, 0.9);
+  NeighbourGrid grid(lo, hi, periodic, support);
+  grid.build(x.data(), y.data(), z.data(), n);
+  for (std::size_t i = 0; i < n; i += 37) {
+    std::set<std::uint32_t> found;
+    std::vector<std::uint32_t> order;
+    grid.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(),
+                            [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+                              EXPECT_TRUE(found.insert(j).second) << "neighbour visited twice";
+                              EXPECT_NEAR(dx * dx + dy * dy + dz * dz, r2, 1e-15);
+                              order.push_back(j);
+                            });
+    std::set<std::uint32_t> brute;
+    for (std::size_t j = 0; j < n; ++j) {
+      double d[3] = {x[i] - x[j], y[i] - y[j], z[i] - z[j]};
+      const double len[3] = {1.0, 0.8, 0.9};
+      for (int a = 0; a < 3; ++a)
+        if (periodic[a]) d[a] -= len[a] * std::round(d[a] / len[a]);  // minimum image
+      if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] < support * support) brute.insert(static_cast<std::uint32_t>(j));
+    }
+    EXPECT_EQ(found, brute) << "particle " << i;
+    // The visiting order is a property of the grid, not of chance: the same on a second pass.
+    std::vector<std::uint32_t> again;
+    grid.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(),
+                            [&](std::uint32_t j, double, double, double, double) { again.push_back(j); });
+    EXPECT_EQ(order, again);
+  }
+}
+
+TEST(TaitEos, PressureSoundSpeedAndInverse) {
+  const TaitEos eos({1000.0, 20.0, 7.0, 0.0});
+  EXPECT_EQ(eos.pressure(1000.0), 0.0);
+  EXPECT_NEAR(eos.sound_speed(1000.0), 20.0, 1e-12);
+  const double rho = 1013.0, h = 1e-4;
+  EXPECT_NEAR(eos.sound_speed(rho), std::sqrt((eos.pressure(rho + h) - eos.pressure(rho - h)) / (2 * h)), 1e-6);
+  EXPECT_NEAR(eos.density_from_pressure(eos.pressure(rho)), rho, 1e-9);
+  EXPECT_GT(eos.density_from_pressure(-1e12), 0.0);  // clamped, never NaN
+}
+
+MaterialParams bingham(double tau0, double eta0, double k, double n) {
+  MaterialParams m;
+  m.rheology = "bingham";
+  m.yield_stress = tau0, m.eta0 = eta0, m.consistency = k, m.flow_index = n;
+  return m;
+}
+
+TEST(Rheology, Eq21AtItsBranchPoint) {
+  const Rheology r(bingham(120.0, 1.5, 4.0, 1.0));
+  const double gc = 120.0 / 1.5;
+  EXPECT_DOUBLE_EQ(r.yield_shear_rate(), gc);
+  EXPECT_EQ(r.viscosity(0.0), 1.5);
+  EXPECT_EQ(r.viscosity(0.5 * gc), 1.5);
+  // Continuous at the yield shear rate, stress = tau0 there.
+  EXPECT_NEAR(r.viscosity(gc * (1 + 1e-12)), 1.5, 1e-9);
+  // Above it, stress = tau0 + k (gamma_dot - gamma_c).
+  const double g = 3.0 * gc;
+  EXPECT_NEAR(r.viscosity(g) * g, 120.0 + 4.0 * (g - gc), 1e-9);
+  // The apparent viscosity tends to k.
+  EXPECT_NEAR(r.viscosity(1e9), 4.0, 1e-6);
+  EXPECT_EQ(r.viscosity_bound(0.0), 4.0);
+}
+
+TEST(Rheology, HerschelBulkleyAndNewtonian) {
+  const Rheology hb(bingham(10.0, 100.0, 2.0, 0.5));
+  const double gc = 0.1, g = 25.0;
+  EXPECT_NEAR(hb.viscosity(g) * g, 10.0 + 2.0 * (std::sqrt(g) - std::sqrt(gc)), 1e-9);
+  MaterialParams m;
+  m.rheology = "newtonian";
+  m.dynamic_viscosity = 1e-3;
+  EXPECT_EQ(Rheology(m).viscosity(123.0), 1e-3);
+}
+
+}  // namespace
+}  // namespace sphfdem
