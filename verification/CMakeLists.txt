@@ -4,6 +4,7 @@ add_library(sphfdem_verification
   harness/compare.cpp
   harness/report.cpp
   hugoniot_eos/check.cpp
+  hugoniot_eos/piston_shock.cpp
   central_difference_stability/check.cpp
   poiseuille_bingham/check.cpp
 )

@@ -79,6 +79,10 @@ int main(int argc, char** argv) {
   run->add_option("--threads", threads, "OpenMP threads (default: the scene's [run] threads; 0 = all cores)")
       ->check(CLI::NonNegativeNumber);
   run->add_flag("--quiet", quiet, "no option listing and no progress");
+  std::vector<std::string> overrides;
+  run->add_option("--set", overrides,
+                  "override a scene key before validation, section.key=TOML value (repeatable), e.g. "
+                  "--set sph.dp=0.01 --set fluid_box.0.max=[1,1,0.5]");
 
   auto* verify = app.add_subcommand("verify", "run verification cases and write reports");
   std::vector<std::string> case_names;
@@ -137,7 +141,7 @@ int main(int argc, char** argv) {
     }
     if (reports_dir.empty()) reports_dir = root / "reports";
     if (*run) {
-      const Scene scene = read_scene(scene_file);
+      const Scene scene = read_scene(scene_file, SceneUse::run, overrides);
       RunOptions options;
       options.out_dir = out_dir.empty() ? std::filesystem::path("output") / scene.run.name : out_dir;
       SPHFDEM_REQUIRE(input, !std::filesystem::exists(options.out_dir) || std::filesystem::is_directory(options.out_dir),

@@ -143,8 +143,9 @@ const SectionBinding<SphParams>& sph_binding() {
         .real("density_max_ratio", &SphParams::density_max_ratio, "1", Range::at_least(1.0), 2.0,
               "a density above this times rho0 counts as an instability (exit code 3)")
         .boolean("kernel_correction", &SphParams::kernel_correction, true,
-                 "correct the velocity gradient (Bonet & Lok 1999) and renormalise the viscous Laplacian, so both are "
-                 "exact for linear/quadratic fields on any lattice");
+                 "correct the velocity gradient (Bonet & Lok 1999) and renormalise the pressure gradient, the "
+                 "divergence and the viscous Laplacian by their discrete moments, so that they are exact for "
+                 "linear/quadratic fields on a lattice");
     return b;
   }();
   return binding;
@@ -169,7 +170,7 @@ SectionBinding<BoxParams> box_binding(const std::string& name, const std::string
       .vec3("min", &BoxParams::min, "m", Range::any(), std::nullopt, "lower corner; a whole number of dp from max")
       .vec3("max", &BoxParams::max, "m", Range::any(), std::nullopt, "upper corner")
       .vec3("velocity", &BoxParams::velocity, "m/s", Range::any(), Real3{0.0, 0.0, 0.0},
-            name == "wall_box" ? "velocity of the wall surface (the particles stay fixed; no-slip uses it)"
+            name == "wall_box" ? "velocity of the wall particles (0: a fixed wall; else a piston or moving plate)"
                                : "initial velocity of the particles");
   return b;
 }

@@ -11,7 +11,7 @@ namespace sphfdem {
 
 void ParticleArrays::resize(std::size_t n) {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &ax, &ay, &az, &rho, &drho, &e, &de, &p, &mass, &mu,
-                  &shear_rate, &laplacian_scale})
+                  &shear_rate, &laplacian_scale, &gradient_scale})
     v->assign(n, 0.0);
   id.assign(n, 0);
 }
@@ -21,7 +21,7 @@ void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vecto
   const std::size_t n = size();
   scratch.resize(n);
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &ax, &ay, &az, &rho, &drho, &e, &de, &p, &mass, &mu,
-                  &shear_rate, &laplacian_scale}) {
+                  &shear_rate, &laplacian_scale, &gradient_scale}) {
     for (std::size_t i = 0; i < n; ++i) scratch[i] = (*v)[order[i]];
     v->swap(scratch);
   }
@@ -178,7 +178,6 @@ void SphSystem::rates(const K& kernel) {
       lap += vf * r2 * r2 / (r2 + eta2);
     });
     pairs += count;
-    P.drho[i] = drho;
     if (correct) {
       // G <- G B^-1 where B is symmetric; skipped where B is near singular (free surfaces).
       const double c00 = b11 * b22 - b12 * b12, c01 = b02 * b12 - b01 * b22, c02 = b01 * b12 - b02 * b11;
@@ -197,6 +196,12 @@ void SphSystem::rates(const K& kernel) {
       }
     }
     P.laplacian_scale[i] = correct && lap > 0.1 ? 3.0 / lap : 1.0;
+    // The same idea for first derivatives: tr(B) is 3 in the continuum; scaling the pressure
+    // gradient and the velocity divergence by 3/tr(B) makes both exact for linear fields on a
+    // uniform lattice, which sets the speed of sound waves (about 2% slow without it at h = 1.3 dp).
+    const double trace_b = b00 + b11 + b22;
+    P.gradient_scale[i] = correct && trace_b > 0.1 ? 3.0 / trace_b : 1.0;
+    P.drho[i] = drho * P.gradient_scale[i];
     const double d01 = 0.5 * (g01 + g10), d02 = 0.5 * (g02 + g20), d12 = 0.5 * (g12 + g21);
     const double dd = g00 * g00 + g11 * g11 + g22 * g22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12);
     P.shear_rate[i] = std::sqrt(2.0 * dd);
@@ -220,6 +225,7 @@ void SphSystem::rates(const K& kernel) {
   for (long i = 0; i < nf; ++i) {
     const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i], mui = P.mu[i];
     const double pi_term = P.p[i] / (rhoi * rhoi), ci = sound[i], li = P.laplacian_scale[i];
+    const double gi = P.gradient_scale[i];
     double axi = 0.0, ayi = 0.0, azi = 0.0, dei = 0.0;
     grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
       if (static_cast<long>(j) == i) return;
@@ -234,14 +240,15 @@ void SphSystem::rates(const K& kernel) {
         const double cbar = 0.5 * (ci + (wall ? ci : sound[j]));
         pij += -alpha * cbar * muij / (0.5 * (rhoi + rhoj));
       }
-      const double pf = -mj * pij * f;
+      const double gscale = 0.5 * (gi + (wall ? gi : P.gradient_scale[j]));  // symmetric: momentum kept
+      const double pf = -mj * pij * f * gscale;
       const double muj = wall ? mui : P.mu[j];
       const double scale = 0.5 * (li + (wall ? li : P.laplacian_scale[j]));  // symmetric: momentum kept
       const double vf = scale * mj * (mui + muj) * r2 * f / (rhoi * rhoj * (r2 + eta2));
       axi += pf * dx + vf * vx;
       ayi += pf * dy + vf * vy;
       azi += pf * dz + vf * vz;
-      if (energy) dei += 0.5 * mj * pij * vdotr * f;
+      if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
     });
     P.ax[i] = axi + g[0];
     P.ay[i] = ayi + g[1];
@@ -294,7 +301,7 @@ void SphSystem::kick(double dt) {
 
 void SphSystem::drift(double dt) {
   ParticleArrays& P = p_;
-  const long nf = static_cast<long>(P.fluid);
+  const long nf = static_cast<long>(P.fluid), n = static_cast<long>(P.size());
   const Real3 lo = domain_.min, hi = domain_.max;
   const Bool3 per = domain_.periodic;
   double* pos[3] = {P.x.data(), P.y.data(), P.z.data()};
@@ -303,6 +310,21 @@ void SphSystem::drift(double dt) {
   for (long i = 0; i < nf; ++i) {
     for (int a = 0; a < 3; ++a) {
       double v = pos[a][i] + dt * vel[a][i];
+      if (per[a]) {
+        const double len = hi[a] - lo[a];
+        if (v >= hi[a]) v -= len;
+        else if (v < lo[a]) v += len;
+      }
+      pos[a][i] = v;
+    }
+  }
+  // Wall particles move with their prescribed velocity (a piston, a moving plate); walls at
+  // rest stay exactly where they are.
+  const double* wv[3] = {P.wx.data(), P.wy.data(), P.wz.data()};
+  for (long i = nf; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) {
+      if (wv[a][i] == 0.0) continue;
+      double v = pos[a][i] + dt * wv[a][i];
       if (per[a]) {
         const double len = hi[a] - lo[a];
         if (v >= hi[a]) v -= len;

@@ -35,6 +35,7 @@ struct ParticleArrays {
   std::vector<double> mu;               // viscosity [Pa s]
   std::vector<double> shear_rate;       // sqrt(2 D:D) [1/s]
   std::vector<double> laplacian_scale;  // renormalisation of the viscous term [1]
+  std::vector<double> gradient_scale;   // renormalisation of pressure gradient and divergence [1]
   std::vector<std::int64_t> id;         // stable identity, kept through reordering
   std::size_t size() const { return fluid + wall; }
   void resize(std::size_t n);

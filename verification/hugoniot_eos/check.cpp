@@ -16,9 +16,11 @@
 
 namespace sphfdem::verification {
 
+void add_piston_shock(const CaseContext& ctx, CaseResult& r);  // piston_shock.cpp
+
 CaseResult run_hugoniot_eos(const CaseContext& ctx) {
   CaseResult r;
-  r.description = "Us-Up Mie-Grueneisen EOS (Eq. 13-20) on its Hugoniot, with the singular compression guarded";
+  r.description = "Us-Up Mie-Grueneisen EOS (Eq. 13-20) on its Hugoniot, and a piston-driven shock through SPH";
 
   // 1. The material, read through the scene reader like any user's material.
   const Scene scene = read_scene(ctx.case_dir / "water.toml", SceneUse::material_only);
@@ -148,6 +150,9 @@ CaseResult run_hugoniot_eos(const CaseContext& ctx) {
               {"relative_error.csv", "Up [m/s]", "rel_err_gamma0_2", "Gamma0 = 2", "linespoints pt 1"}};
   r.plots.push_back(e);
   r.regression.push_back({"hugoniot", 1e-12, 0.0});
+
+  // 6. The dynamic part: a piston-driven shock through the SPH solver.
+  add_piston_shock(ctx, r);
   r.particles = static_cast<long>(rows.size() * gammas.size());
   r.state_hash = hash.hex();
   r.threads = 1;
