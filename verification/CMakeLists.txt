@@ -3,6 +3,7 @@ add_library(sphfdem_verification
   harness/case.cpp
   harness/compare.cpp
   harness/report.cpp
+  harness/benchmark.cpp
   hugoniot_eos/check.cpp
   hugoniot_eos/piston_shock.cpp
   central_difference_stability/check.cpp

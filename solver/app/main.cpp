@@ -16,6 +16,7 @@
 #include "core/error.hpp"
 #include "harness/compare.hpp"
 #include "harness/case.hpp"
+#include "harness/benchmark.hpp"
 #include "harness/report.hpp"
 #include "model/model.hpp"
 #include "scene/scene.hpp"
@@ -115,6 +116,16 @@ int main(int argc, char** argv) {
   bless->add_option("--root", root, "source tree holding verification/ and reference_data/");
   bless->add_flag("--force", force, "bless even though the case does not pass");
 
+  auto* bench = app.add_subcommand("bench", "run benchmarks (throughput), write reports/benchmarks and the report");
+  std::vector<std::string> bench_names;
+  int repeats = 3;
+  bool quick = false;
+  bench->add_option("benchmarks", bench_names, "benchmarks to run (default: all; known: dambreak)");
+  bench->add_option("--reports", reports_dir, "report folder (default: <root>/reports)");
+  bench->add_option("--root", root, "source tree");
+  bench->add_option("--repeats", repeats, "runs per figure; the median is reported")->check(CLI::PositiveNumber);
+  bench->add_flag("--quick", quick, "the smallest size only (a smoke test)");
+
   auto* schema = app.add_subcommand("schema", "print every scene key with type, unit, range, default and doc");
   bool schema_json = false;
   schema->add_flag("--json", schema_json, "as JSON");
@@ -181,6 +192,13 @@ int main(int argc, char** argv) {
       std::printf("blessed %s into %s\n", bless_case_name.c_str(),
                   (root / "reference_data" / bless_case_name / "regression").string().c_str());
       return 0;
+    }
+    if (*bench) {
+      verification::BenchOptions options{root, reports_dir, repeats, quick};
+      const int rc = verification::run_benchmarks(bench_names, options);
+      verification::write_summary_and_report(reports_dir);
+      std::printf("benchmarks in %s\n", (reports_dir / "benchmarks").string().c_str());
+      return rc;
     }
     if (*schema) {
       print_schema(schema_json);

@@ -268,15 +268,20 @@ void check_sph(const Scene& s) {
     }
   }
   auto check_box = [&](const BoxParams& b, const std::string& key) {
+    const std::string label = "[" + key.substr(0, key.find('.')) + "] " + (b.name.empty() ? "" : b.name + ": ");
     for (int a = 0; a < 3; ++a) {
       const double len = b.max[a] - b.min[a];
-      SPHFDEM_REQUIRE(input, whole_number_of(len, sph.dp),
-                      s.where(key) << "[" << key.substr(0, key.find('.')) << "] " << (b.name.empty() ? "" : b.name + ": ")
-                                   << "extent along " << axis[a] << " is " << len << " m, not a whole number of dp = "
-                                   << sph.dp << " m");
+      // The lattice puts sites at min + (i + 1/2) dp below max: a box shorter than dp is empty.
+      SPHFDEM_REQUIRE(input, len >= sph.dp * (1.0 - 1e-9),
+                      s.where(key) << label << "extent along " << axis[a] << " is " << len
+                                   << " m, less than one particle spacing dp = " << sph.dp << " m");
+      if (d.periodic[a] && len < d.max[a] - d.min[a] - 1e-9 * sph.dp) {
+        SPHFDEM_REQUIRE(input, whole_number_of(len, sph.dp),
+                        s.where(key) << label << "extent along the periodic axis " << axis[a] << " is " << len
+                                     << " m, not a whole number of dp = " << sph.dp << " m");
+      }
       SPHFDEM_REQUIRE(input, b.min[a] >= d.min[a] - 1e-9 * sph.dp && b.max[a] <= d.max[a] + 1e-9 * sph.dp,
-                      s.where(key) << "[" << key.substr(0, key.find('.')) << "] " << (b.name.empty() ? "" : b.name + ": ")
-                                   << "the box leaves the [domain] along " << axis[a]);
+                      s.where(key) << label << "the box leaves the [domain] along " << axis[a]);
     }
   };
   for (std::size_t i = 0; i < s.fluid_boxes.size(); ++i) check_box(s.fluid_boxes[i], "fluid_box." + std::to_string(i));

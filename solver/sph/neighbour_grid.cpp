@@ -33,15 +33,17 @@ NeighbourGrid::NeighbourGrid(const Real3& min, const Real3& max, const Bool3& pe
   cell_start_.assign(total + 1, 0);
 }
 
-void NeighbourGrid::build(const double* x, const double* y, const double* z, std::size_t n) {
+void NeighbourGrid::build(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked) {
   cell_of_.resize(n);
   sorted_.resize(n);
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
+  marked_.assign(cell_start_.size() - 1, 0u);
   for (std::size_t p = 0; p < n; ++p) {
     const std::size_t c = (static_cast<std::size_t>(cell_coord(z[p], 2)) * n_[1] + cell_coord(y[p], 1)) * n_[0] +
                           cell_coord(x[p], 0);
     cell_of_[p] = static_cast<std::uint32_t>(c);
     ++cell_start_[c + 1];
+    if (p < n_marked) ++marked_[c];
   }
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);

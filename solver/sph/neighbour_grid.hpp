@@ -17,8 +17,29 @@ class NeighbourGrid {
  public:
   NeighbourGrid(const Real3& min, const Real3& max, const Bool3& periodic, double support);
 
-  // Sorts particles 0..n-1 into cells.
-  void build(const double* x, const double* y, const double* z, std::size_t n);
+  // Sorts particles 0..n-1 into cells; particles 0..n_marked-1 are counted per cell as well
+  // (the fluid, so that walls far from any fluid can be skipped).
+  void build(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked = 0);
+
+  // Does any marked particle sit in the 27 cells around point p?
+  bool marked_near(double px, double py, double pz) const {
+    const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
+    for (int dk = -1; dk <= 1; ++dk) {
+      int k = c2 + dk;
+      double s = 0.0;
+      if (!wrap(k, s, 2)) continue;
+      for (int dj = -1; dj <= 1; ++dj) {
+        int j = c1 + dj;
+        if (!wrap(j, s, 1)) continue;
+        for (int di = -1; di <= 1; ++di) {
+          int i = c0 + di;
+          if (!wrap(i, s, 0)) continue;
+          if (marked_[(static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i] != 0) return true;
+        }
+      }
+    }
+    return false;
+  }
 
   // Calls f(j, dx, dy, dz, r2) for every particle j within the support of point (px, py, pz),
   // with (dx, dy, dz) = p - x_j (periodic image applied) and r2 = |p - x_j|^2 < support^2.
@@ -80,7 +101,7 @@ class NeighbourGrid {
   std::array<int, 3> n_{};
   Bool3 periodic_{};
   double support2_ = 0.0;
-  std::vector<std::uint32_t> cell_start_, sorted_, cell_of_, fill_;
+  std::vector<std::uint32_t> cell_start_, sorted_, cell_of_, fill_, marked_;
 };
 
 }  // namespace sphfdem

@@ -34,11 +34,12 @@ namespace {
 
 double support_of(const Scene& s) { return 2.0 * s.sph->h_over_dp * s.sph->dp; }
 
-// Lattice sites (min + (i + 1/2) dp) of a box.
+// Lattice sites min + (i + 1/2) dp of a box, as many as fit (a whole number of dp fills it
+// exactly; round-off in the box size does not drop a layer).
 template <class F>
 void lattice(const BoxParams& b, double dp, F&& f) {
   long n[3];
-  for (int a = 0; a < 3; ++a) n[a] = std::lround((b.max[a] - b.min[a]) / dp);
+  for (int a = 0; a < 3; ++a) n[a] = static_cast<long>(std::floor((b.max[a] - b.min[a]) / dp + 1e-6));
   for (long k = 0; k < n[2]; ++k)
     for (long j = 0; j < n[1]; ++j)
       for (long i = 0; i < n[0]; ++i)
@@ -114,12 +115,19 @@ void SphSystem::rates(const K& kernel) {
   }
 
   // 2. Neighbour grid over every particle.
-  grid_.build(x, y, z, P.size());
+  grid_.build(x, y, z, P.size(), P.fluid);
 
   // 3. Walls (Adami et al. 2012): pressure from the fluid around, with the body force's
   // hydrostatic part, and the velocity mirrored for no-slip.
 #pragma omp parallel for schedule(static)
   for (long w = nf; w < n; ++w) {
+    // A wall with no fluid within reach is not seen by any fluid particle: skip its sums.
+    if (!grid_.marked_near(x[w], y[w], z[w])) {
+      P.p[w] = material_.background_pressure;
+      P.vx[w] = P.wx[w], P.vy[w] = P.wy[w], P.vz[w] = P.wz[w];
+      P.rho[w] = eos_.reference_density();
+      continue;
+    }
     double sw = 0.0, svx = 0.0, svy = 0.0, svz = 0.0, sp = 0.0, srho_r = 0.0;
     grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
       if (static_cast<long>(j) >= nf) return;

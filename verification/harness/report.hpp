@@ -22,6 +22,9 @@ int run_verification(const std::vector<std::string>& names, const VerifyOptions&
 
 struct CaseContext;
 struct CaseResult;
+struct Plot;
+// Writes <plot>.gp beside the plot's CSV files in dir and runs gnuplot; returns "" or a problem.
+std::string render_plot(const std::filesystem::path& dir, const Plot& plot);
 // Writes reports/<case>/result.json (DESIGN.md §5) and the regression comparison for one case.
 void write_case_result(const CaseContext& ctx, const CaseResult& result);
 

@@ -1,0 +1,143 @@
+#include "harness/benchmark.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.hpp"
+#include "harness/case.hpp"
+#include "harness/report.hpp"
+#include "io/csv_series.hpp"
+#include "io/json_file.hpp"
+#include "model/model.hpp"
+#include "scene/scene.hpp"
+
+namespace sphfdem::verification {
+
+namespace {
+
+std::string num(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+std::string vec(double a, double b, double c) { return "[" + num(a) + ", " + num(b) + ", " + num(c) + "]"; }
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// CaseDambreak at spacing dp: walls 4 dp thick around the tank, the column solid.
+SceneOverrides dambreak(double dp, int steps) {
+  const double t = 4.0 * dp;
+  // About `steps` steps: dt = cfl h / c0 at rest, h = sqrt(3) dp.
+  const double dt = 0.2 * std::sqrt(3.0) * dp / 34.3;
+  return {"sph.dp=" + num(dp),
+          "run.end_time=" + num(steps * dt),
+          "output.snapshots=false",
+          "output.snapshot_interval=0",
+          "domain.min=" + vec(-t, -t, -t),
+          "domain.max=" + vec(1.6 + t, 0.67 + t, 0.6),
+          "wall_box.0.min=" + vec(-t, -t, -t),
+          "wall_box.0.max=" + vec(1.6 + t, 0.67 + t, 0.0),
+          "wall_box.1.min=" + vec(-t, -t, 0.0),
+          "wall_box.1.max=" + vec(0.0, 0.67 + t, 0.4),
+          "wall_box.2.min=" + vec(1.6, -t, 0.0),
+          "wall_box.2.max=" + vec(1.6 + t, 0.67 + t, 0.4),
+          "wall_box.3.max=" + vec(1.6, 0.0, 0.4),
+          "wall_box.3.min=" + vec(0.0, -t, 0.0),
+          "wall_box.4.max=" + vec(1.6, 0.67 + t, 0.4)};
+}
+
+int bench_dambreak(const BenchOptions& o) {
+  const auto scene_file = o.root / "verification" / "benchmark_dambreak" / "dambreak.toml";
+  const auto out = o.reports_dir / "benchmarks" / "dambreak";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  std::vector<double> sizes = {0.02, 0.0125, 0.0085};
+  if (o.quick) sizes = {0.02};
+  const int steps = 100;
+  nlohmann::json rows = nlohmann::json::array();
+  std::vector<std::vector<double>> table;
+  for (double dp : sizes) {
+    const Scene scene = read_scene(scene_file, SceneUse::run, dambreak(dp, steps));
+    std::vector<double> rate_by_threads;
+    for (int threads : {1, 2}) {
+      std::vector<double> fluid_rate, all_rate, pair_rate;
+      long fluid = 0, walls = 0, nsteps = 0;
+      for (int rep = 0; rep < o.repeats; ++rep) {
+        RunOptions ro;
+        ro.quiet = true;
+        ro.threads = threads;
+        ro.out_dir = out / "run";
+        const RunSummary s = run_scene(scene, ro);
+        const double t = s.record["stepping_s"].get<double>();
+        fluid = s.record["fluid_particles"].get<long>();
+        walls = s.record["wall_particles"].get<long>();
+        nsteps = s.steps;
+        fluid_rate.push_back(static_cast<double>(fluid) * nsteps / t);
+        all_rate.push_back(static_cast<double>(fluid + walls) * nsteps / t);
+        pair_rate.push_back(static_cast<double>(s.record["neighbour_pairs"].get<long long>()) / t);
+      }
+      const double fr = median(fluid_rate);
+      rate_by_threads.push_back(fr);
+      rows.push_back({{"dp", dp}, {"threads", threads}, {"fluid_particles", fluid}, {"wall_particles", walls},
+                      {"steps", nsteps}, {"repeats", o.repeats},
+                      {"fluid_particle_steps_per_s", fr}, {"particle_steps_per_s", median(all_rate)},
+                      {"neighbour_pairs_per_s", median(pair_rate)}, {"fluid_rate_runs", fluid_rate}});
+      std::fprintf(stderr, "[bench] dambreak dp %.4g m, %ld fluid + %ld wall particles, %d thread(s): %.3g fluid particle-steps/s\n",
+                   dp, fluid, walls, threads, fr);
+    }
+    table.push_back({dp, static_cast<double>(rows.back()["fluid_particles"].get<long>()), rate_by_threads[0],
+                     rate_by_threads[1]});
+  }
+  std::filesystem::remove_all(out / "run");
+  write_csv(out / "throughput.csv", {"dp [m]", "fluid_particles", "rate_1_thread", "rate_2_threads"}, table);
+  Plot plot;
+  plot.file = "throughput.png";
+  plot.title = "dam break: fluid particle-steps per second (median of " + std::to_string(o.repeats) + " runs)";
+  plot.xlabel = "fluid particles";
+  plot.ylabel = "fluid particle-steps / s";
+  plot.logx = true;
+  plot.extra = {"set yrange [0:*]"};
+  plot.series = {{"throughput.csv", "fluid_particles", "rate_1_thread", "sphfdem, 1 thread", "linespoints pt 6"},
+                 {"throughput.csv", "fluid_particles", "rate_2_threads", "sphfdem, 2 threads", "linespoints pt 2"}};
+  const std::string problem = render_plot(out, plot);
+  if (!problem.empty()) std::fprintf(stderr, "[bench] %s\n", problem.c_str());
+  // Cost per fluid particle-step, smallest to largest size, and the thread speed-up at the largest.
+  const double cost_growth = table.front()[2] / table.back()[2];
+  const double speedup = table.back()[3] / table.back()[2];
+  write_json(out / "result.json",
+             {{"benchmark", "dambreak"},
+              {"program", program_info()},
+              {"cores", omp_get_num_procs()},
+              {"description", "DualSPHysics CaseDambreak geometry and physics, 100 steps from rest"},
+              {"runs", rows},
+              {"cost_per_particle_step_largest_over_smallest", cost_growth},
+              {"speedup_2_threads_largest", speedup},
+              {"reference_fluid_particle_steps_per_s",
+               {{"DualSPHysics 5.4 CPU, 1 thread", {0.16e6, 0.12e6, 0.15e6}},
+                {"DualSPHysics 5.4 CPU, 2 threads", {0.25e6, 0.26e6, 0.30e6}},
+                {"LAMMPS SPH, 1 rank", {0.23e6, 0.35e6, 0.41e6}},
+                {"LAMMPS SPH, 2 ranks", {0.35e6, 0.55e6, 0.65e6}}}}});
+  return 0;
+}
+
+}  // namespace
+
+int run_benchmarks(const std::vector<std::string>& names, const BenchOptions& options) {
+  const std::vector<std::string> known = {"dambreak"};
+  const std::vector<std::string> selected = names.empty() ? known : names;
+  for (const auto& n : selected) {
+    SPHFDEM_REQUIRE(input, std::find(known.begin(), known.end(), n) != known.end(),
+                    "unknown benchmark \"" << n << "\"; known: dambreak");
+    if (n == "dambreak") bench_dambreak(options);
+  }
+  return 0;
+}
+
+}  // namespace sphfdem::verification
