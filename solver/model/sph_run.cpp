@@ -137,10 +137,8 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
       snapshots->write(step, t, sph.mesh_fields());
     }
     if (on_event && snap_dt > 0.0 && t >= static_cast<double>(next_snap) * snap_dt * (1.0 - 1e-12)) ++next_snap;
-    if (scene.sph->reorder_interval > 0 && step % scene.sph->reorder_interval == 0) {
-      sph.reorder();
-      sph.compute_rates();  // same state, new memory order: rates are recomputed in that order
-    }
+    // Reordering permutes every per-particle array, rates included, so nothing is recomputed.
+    if (scene.sph->reorder_interval > 0 && step % scene.sph->reorder_interval == 0) sph.reorder();
     progress.update(step, t, dt);
     dt = sph.stable_step();
   }

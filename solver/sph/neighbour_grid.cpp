@@ -17,10 +17,11 @@ NeighbourGrid::NeighbourGrid(const Real3& min, const Real3& max, const Bool3& pe
   for (int a = 0; a < 3; ++a) {
     length_[a] = max[a] - min[a];
     SPHFDEM_VERIFY(length_[a] > 0.0, "grid axis " << a << " has no length");
-    // Cells no smaller than the support; a periodic axis must hold a whole number of cells.
-    n_[a] = std::max(1, static_cast<int>(std::floor(length_[a] / support)));
+    // Cells no smaller than support/reach; a periodic axis must hold a whole number of cells,
+    // and more than the stencil's width so that no neighbour is visited twice.
+    n_[a] = std::max(1, static_cast<int>(std::floor(length_[a] * reach / support)));
     if (periodic_[a]) {
-      SPHFDEM_REQUIRE(input, n_[a] >= 3,
+      SPHFDEM_REQUIRE(input, n_[a] >= 2 * reach + 1,
                       "a periodic axis needs at least 3 kernel supports of length; axis " << a << " has "
                                                                                              << length_[a] << " m");
     }

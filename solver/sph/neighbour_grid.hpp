@@ -1,7 +1,9 @@
 #pragma once
 // Uniform cell grid for neighbour search, rebuilt every step by a counting sort (O(N), no
-// allocation once sized). Cells are at least one kernel support wide, so a particle's
-// neighbours lie in the 27 cells around its own. Periodic axes wrap, with the image shift
+// allocation once sized). Cells are at least half a kernel support wide, so a particle's
+// neighbours lie in the 5 x 5 x 5 cells around its own; half-support cells waste fewer
+// distance checks than support-wide ones (27% of candidates are neighbours, not 15%).
+// Periodic axes wrap, with the image shift
 // applied to the separation. Neighbours are visited in a fixed order — cells in z, y, x
 // order of offsets, then particles in counting-sort order — so every sum over neighbours is
 // the same on any thread count (DESIGN.md §4).
@@ -21,17 +23,20 @@ class NeighbourGrid {
   // (the fluid, so that walls far from any fluid can be skipped).
   void build(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked = 0);
 
-  // Does any marked particle sit in the 27 cells around point p?
+  // Cells per kernel support; the stencil reaches this many cells each way.
+  static constexpr int reach = 2;
+
+  // Does any marked particle sit in the stencil around point p?
   bool marked_near(double px, double py, double pz) const {
     const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
-    for (int dk = -1; dk <= 1; ++dk) {
+    for (int dk = -reach; dk <= reach; ++dk) {
       int k = c2 + dk;
       double s = 0.0;
       if (!wrap(k, s, 2)) continue;
-      for (int dj = -1; dj <= 1; ++dj) {
+      for (int dj = -reach; dj <= reach; ++dj) {
         int j = c1 + dj;
         if (!wrap(j, s, 1)) continue;
-        for (int di = -1; di <= 1; ++di) {
+        for (int di = -reach; di <= reach; ++di) {
           int i = c0 + di;
           if (!wrap(i, s, 0)) continue;
           if (marked_[(static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i] != 0) return true;
@@ -47,15 +52,15 @@ class NeighbourGrid {
   void for_each_neighbour(double px, double py, double pz, const double* x, const double* y, const double* z,
                           F&& f) const {
     const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
-    for (int dk = -1; dk <= 1; ++dk) {
+    for (int dk = -reach; dk <= reach; ++dk) {
       int k = c2 + dk;
       double sz = 0.0;
       if (!wrap(k, sz, 2)) continue;
-      for (int dj = -1; dj <= 1; ++dj) {
+      for (int dj = -reach; dj <= reach; ++dj) {
         int j = c1 + dj;
         double sy = 0.0;
         if (!wrap(j, sy, 1)) continue;
-        for (int di = -1; di <= 1; ++di) {
+        for (int di = -reach; di <= reach; ++di) {
           int i = c0 + di;
           double sx = 0.0;
           if (!wrap(i, sx, 0)) continue;

@@ -58,7 +58,8 @@ SphSystem::SphSystem(const Scene& scene)
       h_(scene.sph->h_over_dp * scene.sph->dp),
       energy_(eos_.depends_on_energy()),
       body_(scene.sph->body_acceleration),
-      grid_(scene.domain->min, scene.domain->max, scene.domain->periodic, support_of(scene)) {
+      grid_(scene.domain->min, scene.domain->max, scene.domain->periodic, support_of(scene)),
+      fluid_grid_(scene.domain->min, scene.domain->max, scene.domain->periodic, support_of(scene)) {
   generate(scene);
 }
 
@@ -116,6 +117,7 @@ void SphSystem::rates(const K& kernel) {
 
   // 2. Neighbour grid over every particle.
   grid_.build(x, y, z, P.size(), P.fluid);
+  if (P.wall > 0) fluid_grid_.build(x, y, z, P.fluid);
 
   // 3. Walls (Adami et al. 2012): pressure from the fluid around, with the body force's
   // hydrostatic part, and the velocity mirrored for no-slip.
@@ -129,8 +131,7 @@ void SphSystem::rates(const K& kernel) {
       continue;
     }
     double sw = 0.0, svx = 0.0, svy = 0.0, svz = 0.0, sp = 0.0, srho_r = 0.0;
-    grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
-      if (static_cast<long>(j) >= nf) return;
+    fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
       const double wgt = kernel.w(std::sqrt(r2));
       sw += wgt;
       svx += P.vx[j] * wgt, svy += P.vy[j] * wgt, svz += P.vz[j] * wgt;
@@ -157,10 +158,14 @@ void SphSystem::rates(const K& kernel) {
   //    exact for quadratic fields (after Fatehi & Manzari 2011). On a lattice at h/dp = 1.3 both
   //    differ from their continuous values by a few per cent, an error that does not vanish as
   //    dp -> 0 at fixed h/dp.
+  // An inviscid material without kernel correction needs none of this pass but continuity,
+  // which then runs inside the momentum pass: one neighbour traversal per step, not two.
   const bool correct = params_.kernel_correction;
+  const bool viscous = rheology_.is_bingham() || material_.dynamic_viscosity > 0.0;
+  const bool fused = !correct && !viscous;
   long long pairs = 0;
 #pragma omp parallel for schedule(static) reduction(+ : pairs)
-  for (long i = 0; i < nf; ++i) {
+  for (long i = 0; i < (fused ? 0 : nf); ++i) {
     const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i];
     double drho = 0.0, g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
     double b00 = 0, b01 = 0, b02 = 0, b11 = 0, b12 = 0, b22 = 0, lap = 0;
@@ -229,17 +234,30 @@ void SphSystem::rates(const K& kernel) {
       sound[i] = NAN;
     }
   }
+  if (fused) {
 #pragma omp parallel for schedule(static)
+    for (long i = 0; i < nf; ++i) P.laplacian_scale[i] = P.gradient_scale[i] = 1.0;
+  }
+#pragma omp parallel for schedule(static) reduction(+ : pairs)
   for (long i = 0; i < nf; ++i) {
     const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i], mui = P.mu[i];
     const double pi_term = P.p[i] / (rhoi * rhoi), ci = sound[i], li = P.laplacian_scale[i];
     const double gi = P.gradient_scale[i];
-    double axi = 0.0, ayi = 0.0, azi = 0.0, dei = 0.0;
-    grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+    double axi = 0.0, ayi = 0.0, azi = 0.0, dei = 0.0, drho = 0.0;
+    long count = 0;
+    // always_inline: the pair body is large, and a call per pair costs a fifth of the step.
+    grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
+                                                            __attribute__((always_inline)) {
       if (static_cast<long>(j) == i) return;
       const bool wall = static_cast<long>(j) >= nf;
       const double f = kernel.grad_factor(std::sqrt(r2));
       const double rhoj = P.rho[j], mj = P.mass[j];
+      if (fused) {
+        ++count;
+        const double cvx = wall ? P.wx[j] : P.vx[j], cvy = wall ? P.wy[j] : P.vy[j], cvz = wall ? P.wz[j] : P.vz[j];
+        drho += mj * f * ((vxi - cvx) * dx + (vyi - cvy) * dy + (vzi - cvz) * dz);
+        if (!wall && delta_term > 0.0) drho -= delta_term * 2.0 * (rhoj - rhoi) * f * mj / rhoj;
+      }
       const double vx = vxi - P.vx[j], vy = vyi - P.vy[j], vz = vzi - P.vz[j];
       const double vdotr = vx * dx + vy * dy + vz * dz;
       double pij = pi_term + P.p[j] / (rhoj * rhoj);
@@ -250,18 +268,25 @@ void SphSystem::rates(const K& kernel) {
       }
       const double gscale = 0.5 * (gi + (wall ? gi : P.gradient_scale[j]));  // symmetric: momentum kept
       const double pf = -mj * pij * f * gscale;
-      const double muj = wall ? mui : P.mu[j];
-      const double scale = 0.5 * (li + (wall ? li : P.laplacian_scale[j]));  // symmetric: momentum kept
-      const double vf = scale * mj * (mui + muj) * r2 * f / (rhoi * rhoj * (r2 + eta2));
-      axi += pf * dx + vf * vx;
-      ayi += pf * dy + vf * vy;
-      azi += pf * dz + vf * vz;
+      axi += pf * dx;
+      ayi += pf * dy;
+      azi += pf * dz;
+      if (viscous) {
+        const double muj = wall ? mui : P.mu[j];
+        const double scale = 0.5 * (li + (wall ? li : P.laplacian_scale[j]));  // symmetric: momentum kept
+        const double vf = scale * mj * (mui + muj) * r2 * f / (rhoi * rhoj * (r2 + eta2));
+        axi += vf * vx;
+        ayi += vf * vy;
+        azi += vf * vz;
+      }
       if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
     });
     P.ax[i] = axi + g[0];
     P.ay[i] = ayi + g[1];
     P.az[i] = azi + g[2];
     P.de[i] = dei;
+    if (fused) P.drho[i] = drho;
+    pairs += count;
   }
   pairs_ += pairs;
 

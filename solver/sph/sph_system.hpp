@@ -91,6 +91,7 @@ class SphSystem {
   Real3 body_{};
   ParticleArrays p_;
   NeighbourGrid grid_;
+  NeighbourGrid fluid_grid_;  // fluid particles only: the walls' Adami sums look at nothing else
   std::vector<double> scratch_;
   std::vector<std::int64_t> scratch_id_;
   long long pairs_ = 0;
