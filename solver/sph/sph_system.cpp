@@ -226,8 +226,11 @@ void SphSystem::rates(const K& kernel) {
   const bool energy = energy_;
   std::vector<double>& sound = scratch_;
   sound.resize(static_cast<std::size_t>(n));
+  prho2_.resize(static_cast<std::size_t>(n));
+  double* prho2 = prho2_.data();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) {
+    prho2[i] = P.p[i] / (P.rho[i] * P.rho[i]);  // p / rho^2, once per particle instead of per pair
     try {
       sound[i] = eos_.admissible(P.rho[i]) ? eos_.sound_speed(P.rho[i], P.e[i]) : NAN;
     } catch (const Error&) {
@@ -260,7 +263,7 @@ void SphSystem::rates(const K& kernel) {
       }
       const double vx = vxi - P.vx[j], vy = vyi - P.vy[j], vz = vzi - P.vz[j];
       const double vdotr = vx * dx + vy * dy + vz * dz;
-      double pij = pi_term + P.p[j] / (rhoj * rhoj);
+      double pij = pi_term + prho2[j];
       if (alpha > 0.0 && vdotr < 0.0) {
         const double muij = h * vdotr / (r2 + eta2);
         const double cbar = 0.5 * (ci + (wall ? ci : sound[j]));

@@ -93,6 +93,7 @@ class SphSystem {
   NeighbourGrid grid_;
   NeighbourGrid fluid_grid_;  // fluid particles only: the walls' Adami sums look at nothing else
   std::vector<double> scratch_;
+  std::vector<double> prho2_;
   std::vector<std::int64_t> scratch_id_;
   long long pairs_ = 0;
   double max_mu_ = 0.0;
