@@ -16,6 +16,7 @@ add_library(sphfdem_solver
   sph/kernel.cpp
   sph/rheology.cpp
   sph/neighbour_grid.cpp
+  sph/inflow.cpp
   sph/sph_system.cpp
   fdem/spring_mass.cpp
   fdem/lumped_bar.cpp

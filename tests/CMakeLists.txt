@@ -9,6 +9,7 @@ add_executable(sphfdem_unit_tests
   test_io.cpp
   test_harness.cpp
   test_sph.cpp
+  test_inflow.cpp
 )
 target_compile_options(sphfdem_unit_tests PRIVATE ${SPHFDEM_WARNINGS})
 target_compile_definitions(sphfdem_unit_tests PRIVATE SPHFDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -104,3 +105,8 @@ if(SPHFDEM_PVPYTHON)
   set_tests_properties(cli_run_example PROPERTIES FIXTURES_SETUP example_run)
   set_tests_properties(paraview_opens_snapshots PROPERTIES LABELS unit FIXTURES_REQUIRED example_run)
 endif()
+
+# --- benchmark: a smoke run of the benchmark (one size, one repeat); figures are not gated -----
+add_test(NAME benchmark_dambreak_smoke
+  COMMAND ${SPHFDEM_BIN} bench dambreak --quick --repeats 1 --reports ${CMAKE_BINARY_DIR}/bench-reports)
+set_tests_properties(benchmark_dambreak_smoke PROPERTIES LABELS benchmark RUN_SERIAL TRUE TIMEOUT 900)

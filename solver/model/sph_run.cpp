@@ -57,7 +57,8 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   std::filesystem::create_directories(options.out_dir);
   CsvSeriesWriter series(options.out_dir / "series.csv",
                          {"time [s]", "dt [s]", "kinetic_energy [J]", "max_speed [m/s]", "mean_vx [m/s]",
-                          "viscous_power [W]", "viscous_dissipation [J]"});
+                          "viscous_power [W]", "viscous_dissipation [J]", "fluid_particles",
+                          "inflow_volume [m^3]", "released_volume [m^3]"});
   std::unique_ptr<SnapshotWriter> snapshots;
   if (scene.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(options.out_dir / "snapshots");
 
@@ -67,9 +68,13 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   double dissipated = 0.0;  // E_V, the paper's viscous dissipation (Fig. 12a)
   long step = 0;
   double dt = std::min(sph.stable_step(), scene.run.end_time);
+  auto row = [&](double t, double dt_used, const SphDiagnostics& d) {
+    series.row({t, dt_used, d.kinetic_energy, d.max_speed, d.mean_vx, d.viscous_power, dissipated,
+                static_cast<double>(P.fluid), sph.inflow_volume(t), sph.released_volume()});
+  };
   auto sample = [&](double t, double dt_used) {
     const SphDiagnostics d = sph.diagnostics();
-    series.row({t, dt_used, d.kinetic_energy, d.max_speed, d.mean_vx, d.viscous_power, dissipated});
+    row(t, dt_used, d);
     return d;
   };
   sample(0.0, 0.0);
@@ -103,8 +108,11 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
                                                << "): the flow is collapsing");
 
     // 5. Kick, drift, rates, kick.
+    // Inflow particles due by the end of the step join before the rates, so they carry rates.
+    const double t_next = on_event ? next_event : time.value() + dt;
     sph.kick(0.5 * dt);
     sph.drift(dt);
+    sph.emit(t_next);
     sph.compute_rates();
     sph.kick(0.5 * dt);
     ++step;
@@ -130,7 +138,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     power_before = d.viscous_power;
     const bool final_step = t >= end;
     if (series_dt <= 0.0 || t >= static_cast<double>(next_series) * series_dt * (1.0 - 1e-12) || final_step) {
-      series.row({t, dt, d.kinetic_energy, d.max_speed, d.mean_vx, d.viscous_power, dissipated});
+      row(t, dt, d);
       if (series_dt > 0.0) next_series = static_cast<long>(std::floor(t / series_dt * (1.0 + 1e-12))) + 1;
     }
     if (snapshots && (final_step || (snap_dt > 0.0 && on_event && t < end))) {

@@ -187,10 +187,42 @@ const SectionBinding<BoxParams>& wall_box_binding() {
   return binding;
 }
 
+const SectionBinding<InflowParams>& inflow_binding() {
+  static const auto binding = [] {
+    SectionBinding<InflowParams> b("inflow",
+                                   "[[inflow]]: particles released through a rectangle at a speed, following Q(t). "
+                                   "Experimental: under gravity the released jet can tear behind the plane (no fluid "
+                                   "upstream) and stop as unstable; a buffer-zone inlet will replace it",
+                                   true);
+    b.text("name", &InflowParams::name, std::string(), "a name for messages and outputs")
+        .vec3("center", &InflowParams::center, "m", Range::any(), std::nullopt, "centre of the release rectangle")
+        .vec3("normal", &InflowParams::normal, "1", Range::any(), std::nullopt,
+              "direction the particles leave in (normalised)")
+        .vec3("tangent", &InflowParams::tangent, "1", Range::any(), std::nullopt,
+              "direction of the rectangle's width, perpendicular to normal (normalised)")
+        .real("width", &InflowParams::width, "m", Range::positive(), std::nullopt, "extent along tangent")
+        .real("height", &InflowParams::height, "m", Range::positive(), std::nullopt,
+              "extent along normal x tangent")
+        .real("speed", &InflowParams::speed, "m/s", Range::positive(), std::nullopt,
+              "release speed along normal; the rectangle must pass the peak discharge: Q_max <= speed x area")
+        .path("hydrograph", &InflowParams::hydrograph,
+              "CSV of the hydrograph: a header, then rows of time [s] and discharge [m^3/s], piecewise linear")
+        .real("triangular_volume", &InflowParams::triangular_volume, "m^3", Range::non_negative(), 0.0,
+              "instead of a file: a triangular hydrograph holding this volume")
+        .real("triangular_duration", &InflowParams::triangular_duration, "s", Range::non_negative(), 0.0,
+              "its duration (Q = 0 at 0 and at the duration)")
+        .real("triangular_peak_time", &InflowParams::triangular_peak_time, "s", Range::non_negative(), 0.0,
+              "the time of its peak, 2 volume / duration");
+    return b;
+  }();
+  return binding;
+}
+
 std::vector<SectionSchema> scene_schema() {
   return {run_binding().schema(),      output_binding().schema(), spring_mass_binding().schema(),
           bar_binding().schema(),      material_binding().schema(), sph_binding().schema(),
-          domain_binding().schema(),   fluid_box_binding().schema(), wall_box_binding().schema()};
+          domain_binding().schema(),   fluid_box_binding().schema(), wall_box_binding().schema(),
+          inflow_binding().schema()};
 }
 
 std::string Scene::where(const std::string& section_key) const {

@@ -95,6 +95,15 @@ struct BoxParams {
   Real3 velocity{};
 };
 
+// [[inflow]]: particles released through a rectangle following a hydrograph.
+struct InflowParams {
+  std::string name;
+  Real3 center{}, normal{}, tangent{};
+  double width = 0.0, height = 0.0, speed = 0.0;
+  std::string hydrograph;
+  double triangular_volume = 0.0, triangular_duration = 0.0, triangular_peak_time = 0.0;
+};
+
 struct Scene {
   std::filesystem::path file;  // where it was read from
   RunParams run;
@@ -106,6 +115,7 @@ struct Scene {
   std::optional<DomainParams> domain;
   std::vector<BoxParams> fluid_boxes;  // [[fluid_box]]
   std::vector<BoxParams> wall_boxes;   // [[wall_box]]
+  std::vector<InflowParams> inflows;   // [[inflow]]
   std::map<std::string, int> lines;  // "section.key" and "section" -> source line
   nlohmann::json echo;               // every key of every present section, defaults filled in
 

@@ -13,4 +13,5 @@ const SectionBinding<SphParams>& sph_binding();
 const SectionBinding<DomainParams>& domain_binding();
 const SectionBinding<BoxParams>& fluid_box_binding();
 const SectionBinding<BoxParams>& wall_box_binding();
+const SectionBinding<InflowParams>& inflow_binding();
 }  // namespace sphfdem

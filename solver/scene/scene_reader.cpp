@@ -237,7 +237,32 @@ void check_sph(const Scene& s) {
   SPHFDEM_REQUIRE(input, s.material.has_value(),
                   s.where("sph") << "[sph] needs a [material] section (density, EOS, rheology)");
   SPHFDEM_REQUIRE(input, s.domain.has_value(), s.where("sph") << "[sph] needs a [domain] section (min, max, periodic)");
-  SPHFDEM_REQUIRE(input, !s.fluid_boxes.empty(), s.where("sph") << "[sph] needs at least one [[fluid_box]]");
+  SPHFDEM_REQUIRE(input, !s.fluid_boxes.empty() || !s.inflows.empty(),
+                  s.where("sph") << "[sph] needs at least one [[fluid_box]] or [[inflow]]");
+  for (std::size_t i = 0; i < s.inflows.size(); ++i) {
+    const InflowParams& f = s.inflows[i];
+    const std::string key = "inflow." + std::to_string(i);
+    const bool file = !f.hydrograph.empty();
+    const bool tri = f.triangular_volume > 0.0 || f.triangular_duration > 0.0 || f.triangular_peak_time > 0.0;
+    SPHFDEM_REQUIRE(input, file != tri,
+                    s.where(key) << "[[inflow]] #" << i + 1
+                                 << " needs exactly one hydrograph: a hydrograph file, or triangular_volume [m^3], "
+                                    "triangular_duration [s] and triangular_peak_time [s]");
+    if (tri) {
+      SPHFDEM_REQUIRE(input, f.triangular_volume > 0.0 && f.triangular_duration > 0.0 &&
+                                 f.triangular_peak_time > 0.0 && f.triangular_peak_time < f.triangular_duration,
+                      s.where(key) << "[[inflow]] #" << i + 1
+                                   << " triangular hydrograph: volume > 0, duration > 0 and 0 < peak_time < duration");
+    }
+    auto norm = [](const Real3& v) { return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]); };
+    const double nn = norm(f.normal), nt = norm(f.tangent);
+    SPHFDEM_REQUIRE(input, nn > 0.0 && nt > 0.0,
+                    s.where(key + ".normal") << "[[inflow]] #" << i + 1 << ": normal and tangent must not be zero");
+    const double dot = (f.normal[0] * f.tangent[0] + f.normal[1] * f.tangent[1] + f.normal[2] * f.tangent[2]) / (nn * nt);
+    SPHFDEM_REQUIRE(input, std::fabs(dot) < 1e-6,
+                    s.where(key + ".tangent") << "[[inflow]] #" << i + 1 << ": tangent is not perpendicular to normal "
+                                              << "(cosine " << dot << ")");
+  }
   const MaterialParams& m = *s.material;
   if (m.eos == "us_up") {
     SPHFDEM_REQUIRE(input, s.lines.count("material.us_up_slope"),
@@ -313,10 +338,12 @@ void check_combinations(const Scene& s, SceneUse use) {
                            "later); split it into separate scenes");
   }
   if (s.sph) check_sph(s);
-  for (const char* section : {"domain", "fluid_box", "wall_box"}) {
-    const bool present = std::string(section) == "domain" ? s.domain.has_value()
-                         : std::string(section) == "fluid_box" ? !s.fluid_boxes.empty()
-                                                                : !s.wall_boxes.empty();
+  for (const char* section : {"domain", "fluid_box", "wall_box", "inflow"}) {
+    const std::string name = section;
+    const bool present = name == "domain"      ? s.domain.has_value()
+                         : name == "fluid_box" ? !s.fluid_boxes.empty()
+                         : name == "wall_box"  ? !s.wall_boxes.empty()
+                                               : !s.inflows.empty();
     SPHFDEM_REQUIRE(input, !present || s.sph.has_value(),
                     s.where(std::string(section) == "domain" ? "domain" : std::string(section) + ".0")
                         << "[" << section << "] is given but there is no [sph] section to use it");
@@ -421,6 +448,7 @@ Scene read_table(const toml::table& root, const std::filesystem::path& file, Sce
   take(domain_binding(), sections, scene.domain, scene);
   take_all(fluid_box_binding(), repeated, scene.fluid_boxes, scene);
   take_all(wall_box_binding(), repeated, scene.wall_boxes, scene);
+  take_all(inflow_binding(), repeated, scene.inflows, scene);
   if (scene.run.name.empty()) scene.run.name = file.stem().string();
   if (run) scene.echo["run"]["name"] = scene.run.name;
 

@@ -16,6 +16,31 @@ void ParticleArrays::resize(std::size_t n) {
   id.assign(n, 0);
 }
 
+void ParticleArrays::reserve(std::size_t n) {
+  for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &ax, &ay, &az, &rho, &drho, &e, &de, &p, &mass, &mu,
+                  &shear_rate, &laplacian_scale, &gradient_scale})
+    v->reserve(n);
+  id.reserve(n);
+}
+
+void ParticleArrays::add_fluid(const std::array<double, 6>& s, double density, double m, std::int64_t new_id) {
+  const std::size_t at = fluid;
+  auto grow = [&](std::vector<double>& v, double value) {
+    v.push_back(0.0);
+    if (wall > 0) v.back() = v[at];  // the first wall particle moves to the end
+    v[at] = value;
+  };
+  grow(x, s[0]), grow(y, s[1]), grow(z, s[2]);
+  grow(vx, s[3]), grow(vy, s[4]), grow(vz, s[5]);
+  for (auto* v : {&wx, &wy, &wz, &ax, &ay, &az, &drho, &e, &de, &p, &mu, &shear_rate}) grow(*v, 0.0);
+  grow(laplacian_scale, 1.0), grow(gradient_scale, 1.0);
+  grow(rho, density), grow(mass, m);
+  id.push_back(0);
+  if (wall > 0) id.back() = id[at];
+  id[at] = new_id;
+  ++fluid;
+}
+
 void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
                              std::vector<std::int64_t>& scratch_id) {
   const std::size_t n = size();
@@ -33,6 +58,10 @@ void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vecto
 namespace {
 
 double support_of(const Scene& s) { return 2.0 * s.sph->h_over_dp * s.sph->dp; }
+
+// Kernel corrections need a nearly full support: tr(B) is 3 inside the fluid and about 1.5 on a
+// flat free surface.
+constexpr double min_trace_for_correction = 2.4;
 
 // Lattice sites min + (i + 1/2) dp of a box, as many as fit (a whole number of dp fills it
 // exactly; round-off in the box size does not drop a layer).
@@ -61,6 +90,45 @@ SphSystem::SphSystem(const Scene& scene)
       grid_(scene.domain->min, scene.domain->max, scene.domain->periodic, support_of(scene)),
       fluid_grid_(scene.domain->min, scene.domain->max, scene.domain->periodic, support_of(scene)) {
   generate(scene);
+  next_id_ = static_cast<std::int64_t>(p_.size());
+  std::size_t planned = p_.size();
+  for (std::size_t k = 0; k < scene.inflows.size(); ++k) {
+    inflows_.emplace_back(scene.inflows[k], params_.dp);
+    const InflowSource& f = inflows_.back();
+    const double capacity = f.params().speed * f.area();
+    SPHFDEM_REQUIRE(input, f.hydrograph().peak() <= capacity * (1.0 + 1e-9),
+                    scene.where("inflow." + std::to_string(k))
+                        << "[[inflow]] #" << k + 1 << ": the peak discharge " << f.hydrograph().peak()
+                        << " m^3/s exceeds what the rectangle passes at the release speed, speed x area = "
+                        << capacity << " m^3/s; allowed: a larger rectangle or a higher speed");
+    planned += f.due(scene.run.end_time) + 1;
+  }
+  released_.assign(inflows_.size(), 0);
+  p_.reserve(planned);  // no allocation inside the step loop when particles are released
+}
+
+std::size_t SphSystem::emit(double t) {
+  std::size_t added = 0;
+  const double rho0 = eos_.reference_density(), m = rho0 * params_.dp * params_.dp * params_.dp;
+  for (std::size_t k = 0; k < inflows_.size(); ++k) {
+    const std::size_t due = inflows_[k].due(t);
+    for (; released_[k] < due; ++released_[k], ++added) {
+      p_.add_fluid(inflows_[k].particle(released_[k], t), rho0, m, next_id_++);
+    }
+  }
+  return added;
+}
+
+double SphSystem::inflow_volume(double t) const {
+  double v = 0.0;
+  for (const auto& f : inflows_) v += f.hydrograph().volume(t);
+  return v;
+}
+
+double SphSystem::released_volume() const {
+  double n = 0.0;
+  for (std::size_t r : released_) n += static_cast<double>(r);
+  return n * params_.dp * params_.dp * params_.dp;
 }
 
 void SphSystem::generate(const Scene& scene) {
@@ -70,7 +138,8 @@ void SphSystem::generate(const Scene& scene) {
     lattice(b, dp, [&](double x, double y, double z) { fluid.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
   for (const auto& b : scene.wall_boxes)
     lattice(b, dp, [&](double x, double y, double z) { wall.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
-  SPHFDEM_REQUIRE(input, !fluid.empty(), scene.where("fluid_box.0") << "the [[fluid_box]] sections hold no particle");
+  SPHFDEM_REQUIRE(input, !fluid.empty() || !scene.inflows.empty(),
+                  scene.where("fluid_box.0") << "the [[fluid_box]] sections hold no particle");
   SPHFDEM_REQUIRE(input, fluid.size() + wall.size() < (1ull << 31),
                   scene.file.string() << ": " << fluid.size() + wall.size() << " particles is more than this build handles");
   p_.fluid = fluid.size();
@@ -191,11 +260,16 @@ void SphSystem::rates(const K& kernel) {
       lap += vf * r2 * r2 / (r2 + eta2);
     });
     pairs += count;
-    if (correct) {
-      // G <- G B^-1 where B is symmetric; skipped where B is near singular (free surfaces).
+    // Corrections apply only where the kernel support is nearly full (tr B >= 2.4 of 3): near a
+    // free surface B is far from I, its inverse would amplify noise, and the scalings would
+    // push surface particles apart (seen as an instability of a thin inflow jet).
+    const double trace_b = b00 + b11 + b22;
+    const bool full = correct && trace_b >= min_trace_for_correction;
+    if (full) {
+      // G <- G B^-1 where B is symmetric.
       const double c00 = b11 * b22 - b12 * b12, c01 = b02 * b12 - b01 * b22, c02 = b01 * b12 - b02 * b11;
       const double det = b00 * c00 + b01 * c01 + b02 * c02;
-      if (det > 1e-3) {
+      if (det > 0.0) {
         const double c11 = b00 * b22 - b02 * b02, c12 = b01 * b02 - b00 * b12, c22 = b00 * b11 - b01 * b01;
         const double id = 1.0 / det;
         const double i00 = c00 * id, i01 = c01 * id, i02 = c02 * id, i11 = c11 * id, i12 = c12 * id, i22 = c22 * id;
@@ -208,12 +282,11 @@ void SphSystem::rates(const K& kernel) {
         g00 = h00, g01 = h01, g02 = h02, g10 = h10, g11 = h11, g12 = h12, g20 = h20, g21 = h21, g22 = h22;
       }
     }
-    P.laplacian_scale[i] = correct && lap > 0.1 ? 3.0 / lap : 1.0;
+    P.laplacian_scale[i] = full && lap > 0.0 ? 3.0 / lap : 1.0;
     // The same idea for first derivatives: tr(B) is 3 in the continuum; scaling the pressure
     // gradient and the velocity divergence by 3/tr(B) makes both exact for linear fields on a
     // uniform lattice, which sets the speed of sound waves (about 2% slow without it at h = 1.3 dp).
-    const double trace_b = b00 + b11 + b22;
-    P.gradient_scale[i] = correct && trace_b > 0.1 ? 3.0 / trace_b : 1.0;
+    P.gradient_scale[i] = full ? 3.0 / trace_b : 1.0;
     P.drho[i] = drho * P.gradient_scale[i];
     const double d01 = 0.5 * (g01 + g10), d02 = 0.5 * (g02 + g20), d12 = 0.5 * (g12 + g21);
     const double dd = g00 * g00 + g11 * g11 + g22 * g22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12);
@@ -315,6 +388,9 @@ double SphSystem::stable_step() const {
     accel = std::max(accel, std::sqrt(P.ax[i] * P.ax[i] + P.ay[i] * P.ay[i] + P.az[i] * P.az[i]));
     rho_min = std::min(rho_min, P.rho[i]);
   }
+  // Released particles arrive at the inflow speed into a fluid with sound speed c0: bound the
+  // step by that even while no particle has been released yet.
+  for (const auto& f : inflows_) signal = std::max(signal, eos_.reference_sound_speed() + f.params().speed);
   double dt = params_.cfl * h_ / signal;
   if (accel > 0.0) dt = std::min(dt, params_.force_factor * std::sqrt(h_ / accel));
   if (max_mu_ > 0.0) dt = std::min(dt, params_.viscous_factor * h_ * h_ * rho_min / max_mu_);
@@ -424,7 +500,8 @@ SphDiagnostics SphSystem::diagnostics() const {
   SphDiagnostics d;
   d.kinetic_energy = pairwise_sum(ke);
   d.viscous_power = pairwise_sum(power);
-  d.mean_vx = pairwise_sum(mom) / pairwise_sum(mass);
+  const double total_mass = pairwise_sum(mass);
+  d.mean_vx = total_mass > 0.0 ? pairwise_sum(mom) / total_mass : 0.0;
   d.max_speed = vmax;
   return d;
 }

@@ -15,6 +15,7 @@
 
 #include "scene/scene.hpp"
 #include "sph/fluid_eos.hpp"
+#include "sph/inflow.hpp"
 #include "sph/kernel.hpp"
 #include "sph/neighbour_grid.hpp"
 #include "sph/rheology.hpp"
@@ -42,6 +43,9 @@ struct ParticleArrays {
   // Applies a permutation within the fluid block and within the wall block.
   void permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
                std::vector<std::int64_t>& scratch_id);
+  void reserve(std::size_t n);
+  // Adds a fluid particle at the end of the fluid block (the first wall moves to the end).
+  void add_fluid(const std::array<double, 6>& state, double rho, double mass, std::int64_t id);
 };
 
 struct SphDiagnostics {
@@ -63,6 +67,11 @@ class SphSystem {
   void kick(double dt);   // v += dt a, rho += dt drho (fluid)
   void drift(double dt);  // x += dt v (fluid), wrapped on periodic axes
   void reorder();         // permute arrays into grid-cell order (memory locality)
+  // Releases the inflow particles due by time t; returns how many were added.
+  std::size_t emit(double t);
+  // Volume released by the inflows by time t, by their hydrographs [m^3], and in particles.
+  double inflow_volume(double t) const;
+  double released_volume() const;
 
   // Index of the first fluid particle whose state is not admissible, or size() if none.
   std::size_t first_bad_particle() const;
@@ -96,6 +105,9 @@ class SphSystem {
   std::vector<double> prho2_;
   std::vector<std::int64_t> scratch_id_;
   long long pairs_ = 0;
+  std::vector<InflowSource> inflows_;
+  std::vector<std::size_t> released_;  // particles released so far, per inflow
+  std::int64_t next_id_ = 0;
   double max_mu_ = 0.0;
 };
 

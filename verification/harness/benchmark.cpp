@@ -127,15 +127,72 @@ int bench_dambreak(const BenchOptions& o) {
   return 0;
 }
 
+// The CFL factor from 0.1 to 1.0 on the dam break (coarse, dp = 0.03 m, to 0.6 s: the surge
+// has hit the column and the far wall): which factors stay stable to the end?
+int bench_cfl_sweep(const BenchOptions& o) {
+  const auto scene_file = o.root / "verification" / "benchmark_dambreak" / "dambreak.toml";
+  const auto out = o.reports_dir / "benchmarks" / "cfl_sweep";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  const double dp = 0.03, end = o.quick ? 0.1 : 0.6;
+  nlohmann::json runs = nlohmann::json::array();
+  std::vector<std::vector<double>> table;
+  double largest_stable = 0.0;
+  bool all_below_stable = true;
+  for (int k = 1; k <= 10; ++k) {
+    const double cfl = 0.1 * k;
+    SceneOverrides ov = dambreak(dp, 1);
+    ov.push_back("run.end_time=" + num(end));
+    ov.push_back("sph.cfl=" + num(cfl));
+    const Scene scene = read_scene(scene_file, SceneUse::run, ov);
+    RunOptions ro;
+    ro.quiet = true;
+    ro.threads = 0;
+    ro.out_dir = out / "run";
+    std::string status = "stable", message;
+    double reached = end, wall = 0.0;
+    long steps = 0;
+    try {
+      const RunSummary s = run_scene(scene, ro);
+      wall = s.wall_s, steps = s.steps;
+    } catch (const Error& e) {
+      if (e.kind() != ErrorKind::instability) throw;
+      status = "unstable";
+      message = e.what();
+      const auto rec = read_json(ro.out_dir / "run.json");
+      reached = rec.value("time", 0.0), wall = rec.value("wall_s", 0.0), steps = rec.value("steps", 0L);
+    }
+    if (status == "stable" && all_below_stable) largest_stable = cfl;
+    if (status != "stable") all_below_stable = false;
+    runs.push_back({{"cfl", cfl}, {"status", status}, {"time_reached", reached}, {"steps", steps}, {"wall_s", wall},
+                    {"message", message}});
+    table.push_back({cfl, reached, status == "stable" ? 1.0 : 0.0, wall});
+    std::fprintf(stderr, "[bench] cfl %.1f: %s to t = %.4g s (%ld steps, %.1f s)\n", cfl, status.c_str(), reached,
+                 steps, wall);
+  }
+  std::filesystem::remove_all(out / "run");
+  write_csv(out / "sweep.csv", {"cfl", "time_reached [s]", "stable", "wall [s]"}, table);
+  const double default_cfl = 0.2;
+  write_json(out / "result.json", {{"benchmark", "cfl_sweep"},
+                                   {"program", program_info()},
+                                   {"description", "dam break, dp = 0.03 m, to " + num(end) + " s, CFL 0.1 to 1.0"},
+                                   {"runs", runs},
+                                   {"largest_stable_cfl", largest_stable},
+                                   {"default_cfl", default_cfl},
+                                   {"default_margin", largest_stable / default_cfl}});
+  return 0;
+}
+
 }  // namespace
 
 int run_benchmarks(const std::vector<std::string>& names, const BenchOptions& options) {
-  const std::vector<std::string> known = {"dambreak"};
+  const std::vector<std::string> known = {"dambreak", "cfl_sweep"};
   const std::vector<std::string> selected = names.empty() ? known : names;
   for (const auto& n : selected) {
     SPHFDEM_REQUIRE(input, std::find(known.begin(), known.end(), n) != known.end(),
-                    "unknown benchmark \"" << n << "\"; known: dambreak");
+                    "unknown benchmark \"" << n << "\"; known: dambreak, cfl_sweep");
     if (n == "dambreak") bench_dambreak(options);
+    if (n == "cfl_sweep") bench_cfl_sweep(options);
   }
   return 0;
 }

@@ -340,6 +340,20 @@ void write_summary_and_report(const std::filesystem::path& reports_dir) {
     }
     md << "\n![throughput](benchmarks/dambreak/throughput.png)\n";
   }
+  const auto sweep = reports_dir / "benchmarks" / "cfl_sweep" / "result.json";
+  if (std::filesystem::exists(sweep)) {
+    const auto b = read_json(sweep);
+    md << "\n## Stability sweep: CFL factor on the dam break\n\n" << b["description"].get<std::string>()
+       << ". Largest factor stable to the end (all smaller ones stable too): **"
+       << fmt(b["largest_stable_cfl"].get<double>()) << "**; the default " << fmt(b["default_cfl"].get<double>())
+       << " sits a factor " << fmt(b["default_margin"].get<double>()) << " below it.\n\n"
+       << "| CFL | status | time reached [s] | steps | wall [s] |\n|---|---|---|---|---|\n";
+    for (const auto& r : b["runs"]) {
+      md << "| " << fmt(r["cfl"].get<double>()) << " | " << r["status"].get<std::string>() << " | "
+         << fmt(r["time_reached"].get<double>()) << " | " << r["steps"] << " | " << fmt(r["wall_s"].get<double>())
+         << " |\n";
+    }
+  }
   write_text_atomically(reports_dir / "report.md", md.str());
 }
 

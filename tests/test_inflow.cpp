@@ -1,0 +1,95 @@
+// Inflow: hydrograph integrals, the particle count within one particle volume of the
+// released volume, and a run whose series checks it at every output time.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "core/error.hpp"
+#include "io/csv_series.hpp"
+#include "model/model.hpp"
+#include "scene/scene.hpp"
+#include "sph/inflow.hpp"
+#include "test_support.hpp"
+
+namespace sphfdem {
+namespace {
+
+TEST(Hydrograph, TriangularHoldsItsVolume) {
+  const Hydrograph h = Hydrograph::triangular(4e4, 120.0, 40.0);  // the paper's G62 inflow shape
+  EXPECT_NEAR(h.peak(), 2.0 * 4e4 / 120.0, 1e-9);
+  EXPECT_NEAR(h.total(), 4e4, 1e-7);
+  EXPECT_NEAR(h.volume(40.0), 0.5 * 40.0 * h.peak(), 1e-7);
+  EXPECT_NEAR(h.discharge(20.0), 0.5 * h.peak(), 1e-9);
+  EXPECT_EQ(h.discharge(-1.0), 0.0);
+  EXPECT_EQ(h.discharge(121.0), 0.0);
+  EXPECT_NEAR(h.volume(500.0), 4e4, 1e-7);
+}
+
+TEST(Hydrograph, TableIsPiecewiseLinearAndValidated) {
+  const Hydrograph h({0.0, 10.0, 20.0}, {1.0, 3.0, 3.0}, "t");
+  EXPECT_NEAR(h.volume(10.0), 20.0, 1e-12);
+  EXPECT_NEAR(h.volume(15.0), 35.0, 1e-12);
+  EXPECT_THROW(Hydrograph({0.0, 0.0}, {1.0, 1.0}, "t"), Error);   // times must increase
+  EXPECT_THROW(Hydrograph({0.0, 1.0}, {1.0, -1.0}, "t"), Error);  // no negative discharge
+  EXPECT_THROW(Hydrograph({0.0}, {1.0}, "t"), Error);
+}
+
+TEST(InflowSource, ReleasedCountStaysWithinOneParticleVolume) {
+  InflowParams p;
+  p.center = {0, 0, 0}, p.normal = {1, 0, 0}, p.tangent = {0, 1, 0};
+  p.width = 0.1, p.height = 0.05, p.speed = 1.0;
+  p.triangular_volume = 1e-3, p.triangular_duration = 0.4, p.triangular_peak_time = 0.1;
+  const double dp = 0.01;
+  const InflowSource src(p, dp);
+  EXPECT_EQ(src.sites(), 50u);
+  for (int k = 0; k <= 500; ++k) {
+    const double t = 1e-3 * k;
+    const double released = static_cast<double>(src.due(t)) * dp * dp * dp;
+    const double wanted = src.hydrograph().volume(t);
+    ASSERT_LE(released, wanted + 1e-15) << t;
+    ASSERT_LT(wanted - released, dp * dp * dp) << t;
+  }
+  // A released particle starts on the rectangle and leaves along the normal at the speed.
+  const auto s = src.particle(0, 0.4);
+  EXPECT_DOUBLE_EQ(s[3], 1.0);
+  EXPECT_GT(s[0], 0.0);
+}
+
+TEST(Inflow, RunReleasesTheHydrographVolumeAtEveryOutputTime) {
+  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "tests" / "data" / "inflow_channel.toml");
+  test::TempDir dir("inflow");
+  RunOptions o;
+  o.out_dir = dir / "run";
+  o.quiet = true;
+  o.threads = 1;
+  (void)run_scene(scene, o);
+  const CsvTable t = read_csv(dir / "run" / "series.csv");
+  const auto wanted = t.values("inflow_volume [m^3]"), released = t.values("released_volume [m^3]");
+  const auto count = t.values("fluid_particles");
+  const double vp = 1e-6;
+  ASSERT_GT(t.rows.size(), 40u);
+  for (std::size_t r = 0; r < t.rows.size(); ++r) {
+    EXPECT_LE(released[r], wanted[r] + 1e-15) << "row " << r;
+    EXPECT_LT(wanted[r] - released[r], vp) << "row " << r;
+    EXPECT_NEAR(count[r] * vp, released[r], 1e-15);
+  }
+  EXPECT_NEAR(released.back(), 1e-3, vp);  // all of it, by the end
+}
+
+TEST(Inflow, PeakAboveTheRectanglesCapacityIsRejected) {
+  const auto file = std::filesystem::path(SPHFDEM_SOURCE_DIR) / "tests" / "data" / "inflow_channel.toml";
+  const Scene scene = read_scene(file, SceneUse::run, {"inflow.0.speed=0.5"});
+  try {
+    RunOptions o;
+    o.out_dir = std::filesystem::temp_directory_path() / "sphfdem_never_written";
+    (void)run_scene(scene, o);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input);
+    EXPECT_NE(std::string(e.what()).find("peak discharge"), std::string::npos) << e.what();
+    EXPECT_FALSE(std::filesystem::exists(std::filesystem::temp_directory_path() / "sphfdem_never_written"));
+  }
+}
+
+}  // namespace
+}  // namespace sphfdem
