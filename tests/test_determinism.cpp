@@ -48,3 +48,24 @@ TEST(Determinism, SphRunIsBitIdenticalOnOneAndTwoThreads) {
 
 }  // namespace
 }  // namespace sphfdem
+
+namespace sphfdem {
+namespace {
+
+TEST(Determinism, DamBreakIsBitIdenticalOnOneAndTwoThreads) {
+  // A short, coarse run of the CaseDambreak benchmark scene: walls, artificial viscosity and
+  // density diffusion, the fused single-pass loop, reordering every 5 steps.
+  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "verification" / "benchmark_dambreak" /
+                                     "dambreak.toml",
+                                 SceneUse::run,
+                                 {"sph.dp=0.04", "run.end_time=0.02", "output.snapshot_interval=0",
+                                  "output.snapshots=false", "sph.reorder_interval=5"});
+  test::TempDir dir("detdam");
+  const std::string one = run_hash(scene, 1, dir / "t1");
+  const std::string two = run_hash(scene, 2, dir / "t2");
+  EXPECT_EQ(one, two);
+  EXPECT_EQ(test::read_file(dir / "t1" / "series.csv"), test::read_file(dir / "t2" / "series.csv"));
+}
+
+}  // namespace
+}  // namespace sphfdem

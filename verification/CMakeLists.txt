@@ -1,6 +1,7 @@
 # The harness and the checks of every verification case, linked into the sphfdem executable.
 add_library(sphfdem_verification
   harness/case.cpp
+  harness/case_tools.cpp
   harness/compare.cpp
   harness/report.cpp
   harness/benchmark.cpp

@@ -132,6 +132,28 @@ void print_scene(const Scene& scene, std::FILE* out) {
   }
 }
 
+void finish_run(const Scene& scene, const std::string& model, bool snapshots, double stepping_s,
+                const nlohmann::json& model_fields, const RunOptions& options, RunSummary& summary) {
+  nlohmann::json outputs = {"series.csv"};
+  if (snapshots) outputs.push_back("snapshots/snapshots.xdmf");
+  summary.record = {{"program", program_info()},
+                    {"scene_file", std::filesystem::absolute(scene.file).string()},
+                    {"scene", scene.echo},
+                    {"model", model},
+                    {"status", summary.status},
+                    {"message", summary.message},
+                    {"threads", summary.threads},
+                    {"steps", summary.steps},
+                    {"time", summary.time},
+                    {"wall_s", summary.wall_s},
+                    {"stepping_s", stepping_s},
+                    {"state_hash", summary.state_hash},
+                    {"outputs", outputs}};
+  for (const auto& [key, value] : model_fields.items()) summary.record[key] = value;
+  write_json(options.out_dir / "run.json", summary.record);
+  SPHFDEM_REQUIRE(instability, summary.status != "unstable", summary.message);
+}
+
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   if (scene.sph) return run_sph_scene(scene, options);
   const auto t_start = std::chrono::steady_clock::now();
@@ -250,26 +272,11 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (!unstable) progress.finish(steps_done, summary.time);
 
-  nlohmann::json outputs = {"series.csv"};
-  if (snapshots) outputs.push_back("snapshots/snapshots.xdmf");
-  summary.record = {{"program", program_info()},
-                    {"scene_file", std::filesystem::absolute(scene.file).string()},
-                    {"scene", scene.echo},
-                    {"model", model.kind},
-                    {"degrees_of_freedom", system.dof_count()},
-                    {"status", summary.status},
-                    {"message", summary.message},
-                    {"threads", summary.threads},
-                    {"dt", model.dt},
-                    {"stable_step_estimate", model.stable_step},
-                    {"steps", summary.steps},
-                    {"time", summary.time},
-                    {"wall_s", summary.wall_s},
-                    {"stepping_s", loop_s},
-                    {"state_hash", summary.state_hash},
-                    {"outputs", outputs}};
-  write_json(options.out_dir / "run.json", summary.record);
-  if (unstable) SPHFDEM_FAIL(instability, summary.message);
+  finish_run(scene, model.kind, snapshots != nullptr, loop_s,
+             {{"degrees_of_freedom", system.dof_count()},
+              {"dt", model.dt},
+              {"stable_step_estimate", model.stable_step}},
+             options, summary);
   return summary;
 }
 

@@ -56,4 +56,9 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options);
 // Prints every option of the scene (defaults filled in), so that a log reproduces the run.
 void print_scene(const Scene& scene, std::FILE* out);
 
+// Fills summary.record with what every run.json holds, plus the model's own fields, writes
+// run.json through a partial file, and throws Error(instability) for an unstable run.
+void finish_run(const Scene& scene, const std::string& model, bool snapshots, double stepping_s,
+                const nlohmann::json& model_fields, const RunOptions& options, RunSummary& summary);
+
 }  // namespace sphfdem

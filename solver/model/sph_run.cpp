@@ -176,29 +176,14 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   summary.out_dir = options.out_dir;
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (!unstable) progress.finish(step, summary.time);
-  nlohmann::json outputs = {"series.csv"};
-  if (snapshots) outputs.push_back("snapshots/snapshots.xdmf");
-  summary.record = {{"program", program_info()},
-                    {"scene_file", std::filesystem::absolute(scene.file).string()},
-                    {"scene", scene.echo},
-                    {"model", "sph"},
-                    {"fluid_particles", P.fluid},
-                    {"wall_particles", P.wall},
-                    {"smoothing_length", sph.smoothing_length()},
-                    {"status", summary.status},
-                    {"message", summary.message},
-                    {"threads", summary.threads},
-                    {"steps", summary.steps},
-                    {"time", summary.time},
-                    {"wall_s", summary.wall_s},
-                    {"stepping_s", loop_s},
-                    {"neighbour_pairs", sph.pair_evaluations()},
-                    {"fluid_particle_steps_per_s", loop_s > 0 ? static_cast<double>(P.fluid) * step / loop_s : 0.0},
-                    {"viscous_dissipation", dissipated},
-                    {"state_hash", summary.state_hash},
-                    {"outputs", outputs}};
-  write_json(options.out_dir / "run.json", summary.record);
-  if (unstable) SPHFDEM_FAIL(instability, summary.message);
+  finish_run(scene, "sph", snapshots != nullptr, loop_s,
+             {{"fluid_particles", P.fluid},
+              {"wall_particles", P.wall},
+              {"smoothing_length", sph.smoothing_length()},
+              {"neighbour_pairs", sph.pair_evaluations()},
+              {"fluid_particle_steps_per_s", loop_s > 0 ? static_cast<double>(P.fluid) * step / loop_s : 0.0},
+              {"viscous_dissipation", dissipated}},
+             options, summary);
   return summary;
 }
 

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "harness/case.hpp"
+#include "harness/case_tools.hpp"
 #include "harness/report.hpp"
 #include "io/csv_series.hpp"
 #include "io/json_file.hpp"
@@ -18,12 +19,8 @@ namespace sphfdem::verification {
 
 namespace {
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-std::string vec(double a, double b, double c) { return "[" + num(a) + ", " + num(b) + ", " + num(c) + "]"; }
+std::string num(double v) { return toml_number(v); }
+std::string vec(double a, double b, double c) { return toml_vec3(a, b, c); }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "harness/case.hpp"
+#include "harness/case_tools.hpp"
 #include "io/csv_series.hpp"
 #include "io/hdf5_snapshot.hpp"
 #include "model/model.hpp"
@@ -70,15 +71,9 @@ void add_piston_shock(const CaseContext& ctx, CaseResult& r) {
   o.out_dir = ctx.report_dir / "runs" / "piston";
   const RunSummary run = run_scene(scene, o);
 
-  std::map<double, std::filesystem::path> snaps;
-  for (const auto& e : std::filesystem::directory_iterator(o.out_dir / "snapshots"))
-    if (e.path().extension() == ".h5") snaps[read_hdf5_dataset(e.path(), "/time").values.at(0)] = e.path();
+  const auto snaps = snapshots_by_time(o.out_dir);
   const double t1 = 2.0e-4, t2 = 4.0e-4, dp = scene.sph->dp, h = scene.sph->h_over_dp * dp;
-  auto at = [&](double t) {
-    auto it = snaps.lower_bound(t * (1.0 - 1e-9));
-    SPHFDEM_VERIFY(it != snaps.end() && std::fabs(it->first - t) < 1e-9 * t, "no snapshot at t = " << t);
-    return it->second;
-  };
+  auto at = [&](double t) { return snapshot_at(snaps, t); };
   const int bins = static_cast<int>(std::lround(1.0 / dp)) + 2;
   const Column c1 = bin_fluid(at(t1), 0.0, dp, bins), c2 = bin_fluid(at(t2), 0.0, dp, bins);
   const double level = 0.5 * (rho0 + rho1);

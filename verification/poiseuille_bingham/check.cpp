@@ -14,6 +14,7 @@
 
 #include "core/error.hpp"
 #include "harness/case.hpp"
+#include "harness/case_tools.hpp"
 #include "io/csv_series.hpp"
 #include "io/hdf5_snapshot.hpp"
 #include "io/json_file.hpp"
@@ -26,18 +27,12 @@ namespace {
 
 constexpr int rows_per_resolution[] = {10, 20, 40};
 
-std::string num(double v) {
-  char b[40];
-  std::snprintf(b, sizeof b, "%.17g", v);
-  return b;
-}
-
-std::string vec(double a, double b, double c) { return "[" + num(a) + ", " + num(b) + ", " + num(c) + "]"; }
-
 // Overrides that set the resolution: N rows of fluid across 2H, periodic lengths of 8 dp (just
 // above 3 kernel supports at h = 1.3 dp), walls 3 dp thick (more than one support).
 SceneOverrides resolution(double half_width, int rows) {
   const double dp = 2.0 * half_width / rows, lx = 8.0 * dp, wall = 3.0 * dp, H = half_width;
+  const auto num = toml_number;
+  const auto vec = toml_vec3;
   return {"sph.dp=" + num(dp),
           "domain.min=" + vec(0.0, -H - wall, 0.0),
           "domain.max=" + vec(lx, H + wall, lx),
@@ -76,15 +71,6 @@ Profile read_profile(const std::filesystem::path& snapshot, double half_width, i
     p.u.push_back(count[r] ? sum[r] / count[r] : NAN);
   }
   return p;
-}
-
-// Snapshots of a run, by time.
-std::map<double, std::filesystem::path> snapshots_of(const std::filesystem::path& run) {
-  std::map<double, std::filesystem::path> out;
-  for (const auto& e : std::filesystem::directory_iterator(run / "snapshots")) {
-    if (e.path().extension() == ".h5") out[read_hdf5_dataset(e.path(), "/time").values.at(0)] = e.path();
-  }
-  return out;
 }
 
 double l2_relative(const Profile& p, double (*exact)(double, const void*), const void* ctx) {
@@ -157,7 +143,7 @@ Study run_study(const std::string& label, const std::filesystem::path& scene_fil
     o.threads = cctx.threads;
     o.out_dir = cctx.report_dir / "runs" / (label + "_" + std::to_string(rows));
     const RunSummary run = run_scene(scene, o);
-    const auto snaps = snapshots_of(o.out_dir);
+    const auto snaps = snapshots_by_time(o.out_dir);
     Profile p = read_profile(snaps.rbegin()->second, half_width, rows);
     s.dp.push_back(2.0 * half_width / rows);
     s.error.push_back(l2_relative(p, exact, ctx));
@@ -216,14 +202,12 @@ CaseResult run_poiseuille_bingham(const CaseContext& ctx) {
   add_study_metrics("newtonian", ns, r);
 
   const int fine = rows_per_resolution[2];
-  const auto snaps = snapshots_of(ctx.report_dir / "runs" / ("newtonian_" + std::to_string(fine)));
+  const auto snaps = snapshots_by_time(ctx.report_dir / "runs" / ("newtonian_" + std::to_string(fine)));
   double worst_startup = 0.0;
   std::vector<std::vector<double>> startup_rows;
   const std::vector<double> times = {0.05, 0.1, 0.2, 0.5};
   for (double t : times) {
-    auto it = snaps.lower_bound(t * (1.0 - 1e-9));
-    SPHFDEM_VERIFY(it != snaps.end() && std::fabs(it->first - t) < 1e-9 * t, "no snapshot at t = " << t << " s");
-    const Profile p = read_profile(it->second, H_n, fine);
+    const Profile p = read_profile(snapshot_at(snaps, t), H_n, fine);
     double num2 = 0.0, den2 = 0.0;
     for (std::size_t k = 0; k < p.y.size(); ++k) {
       const double e = morris_series(p.y[k], p.time, newt);

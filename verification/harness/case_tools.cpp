@@ -1,0 +1,39 @@
+#include "harness/case_tools.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "core/error.hpp"
+#include "io/hdf5_snapshot.hpp"
+
+namespace sphfdem::verification {
+
+std::string toml_number(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+std::string toml_vec3(double a, double b, double c) {
+  // snprintf rather than a chain of string +: GCC 12 warns (-Wrestrict) on the chain at -O3.
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "[%.17g, %.17g, %.17g]", a, b, c);
+  return buffer;
+}
+
+std::map<double, std::filesystem::path> snapshots_by_time(const std::filesystem::path& run_dir) {
+  std::map<double, std::filesystem::path> out;
+  for (const auto& e : std::filesystem::directory_iterator(run_dir / "snapshots")) {
+    if (e.path().extension() == ".h5") out[read_hdf5_dataset(e.path(), "/time").values.at(0)] = e.path();
+  }
+  return out;
+}
+
+std::filesystem::path snapshot_at(const std::map<double, std::filesystem::path>& snapshots, double t) {
+  auto it = snapshots.lower_bound(t * (1.0 - 1e-9));
+  SPHFDEM_VERIFY(it != snapshots.end() && std::fabs(it->first - t) <= 1e-9 * std::fabs(t),
+                 "the run wrote no snapshot at t = " << t << " s");
+  return it->second;
+}
+
+}  // namespace sphfdem::verification
