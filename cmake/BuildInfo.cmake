@@ -1,10 +1,18 @@
 # Writes build_info.cpp with the git revision and the build's compiler and flags. Run at every
 # build; the file is rewritten only when its content changes, so nothing recompiles needlessly.
-execute_process(COMMAND git -C ${SOURCE_DIR} describe --always --dirty --abbrev=12
+execute_process(COMMAND git -C ${SOURCE_DIR} rev-parse --short=12 HEAD
                 OUTPUT_VARIABLE GIT_REV OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET
                 RESULT_VARIABLE GIT_RC)
 if(NOT GIT_RC EQUAL 0 OR GIT_REV STREQUAL "")
   set(GIT_REV "unknown")
+else()
+  # "-dirty" when tracked code differs from HEAD. reports/ is left out: the harness itself
+  # rewrites it, and it says nothing about the code that was built.
+  execute_process(COMMAND git -C ${SOURCE_DIR} status --porcelain --untracked-files=no -- . ":(exclude)reports"
+                  OUTPUT_VARIABLE GIT_DIRTY OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT GIT_DIRTY STREQUAL "")
+    set(GIT_REV "${GIT_REV}-dirty")
+  endif()
 endif()
 string(STRIP "${FLAGS}" FLAGS)
 string(REPLACE "\"" "\\\"" FLAGS "${FLAGS}")

@@ -115,12 +115,7 @@ int bench_dambreak(const BenchOptions& o) {
               {"description", "DualSPHysics CaseDambreak geometry and physics, 100 steps from rest"},
               {"runs", rows},
               {"cost_per_particle_step_largest_over_smallest", cost_growth},
-              {"speedup_2_threads_largest", speedup},
-              {"reference_fluid_particle_steps_per_s",
-               {{"DualSPHysics 5.4 CPU, 1 thread", {0.16e6, 0.12e6, 0.15e6}},
-                {"DualSPHysics 5.4 CPU, 2 threads", {0.25e6, 0.26e6, 0.30e6}},
-                {"LAMMPS SPH, 1 rank", {0.23e6, 0.35e6, 0.41e6}},
-                {"LAMMPS SPH, 2 ranks", {0.35e6, 0.55e6, 0.65e6}}}}});
+              {"speedup_2_threads_largest", speedup}});
   return 0;
 }
 

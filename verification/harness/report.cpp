@@ -332,11 +332,16 @@ void write_summary_and_report(const std::filesystem::path& reports_dir) {
     md << "\nCost per fluid particle-step, largest over smallest size: "
        << fmt(b["cost_per_particle_step_largest_over_smallest"].get<double>())
        << "; 2 threads over 1 at the largest size: " << fmt(b["speedup_2_threads_largest"].get<double>()) << ".\n\n"
-       << "For comparison, on this machine kind at dp = 0.02 / 0.0125 / 0.0085 m (from the issue; other codes' own "
-          "wall treatments, so their fluid counts differ):\n\n| code | fluid particle-steps/s |\n|---|---|\n";
-    for (const auto& [code, values] : b["reference_fluid_particle_steps_per_s"].items()) {
-      md << "| " << code << " | " << fmt(values[0].get<double>()) << " / " << fmt(values[1].get<double>()) << " / "
-         << fmt(values[2].get<double>()) << " |\n";
+       << "For comparison (`reference_data/benchmark_dambreak/other_codes.json`):\n\n";
+    const auto others = reports_dir.parent_path() / "reference_data" / "benchmark_dambreak" / "other_codes.json";
+    if (std::filesystem::exists(others)) {
+      const auto o = read_json(others);
+      md << o["provenance"].get<std::string>() << "\n\n| code | fluid particles | fluid particle-steps/s |\n|---|---|---|\n";
+      for (const auto& c : o["codes"]) {
+        md << "| " << c["code"].get<std::string>() << " | " << c["fluid_particles"].get<std::string>() << " | "
+           << c["rate"].get<std::string>() << " |\n";
+      }
+      md << "\nTarget: " << o["target"].get<std::string>() << ".\n";
     }
     md << "\n![throughput](benchmarks/dambreak/throughput.png)\n";
   }

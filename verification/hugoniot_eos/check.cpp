@@ -155,7 +155,6 @@ CaseResult run_hugoniot_eos(const CaseContext& ctx) {
   add_piston_shock(ctx, r);
   r.particles = static_cast<long>(rows.size() * gammas.size());
   r.state_hash = hash.hex();
-  r.threads = 1;
   return r;
 }
 

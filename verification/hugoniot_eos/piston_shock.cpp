@@ -124,6 +124,7 @@ void add_piston_shock(const CaseContext& ctx, CaseResult& r) {
   }
   r.notes.push_back(fronts);
   r.steps = run.steps;
+  r.threads = run.threads;
 }
 
 }  // namespace sphfdem::verification

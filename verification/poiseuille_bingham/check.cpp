@@ -131,6 +131,7 @@ struct Study {
   std::vector<long> particles, steps;
   std::vector<Profile> finals;
   std::string hash;
+  int threads = 0;
 };
 
 Study run_study(const std::string& label, const std::filesystem::path& scene_file, double half_width,
@@ -152,6 +153,7 @@ Study run_study(const std::string& label, const std::filesystem::path& scene_fil
     s.steps.push_back(run.steps);
     s.finals.push_back(std::move(p));
     s.hash = run.state_hash;
+    s.threads = run.threads;
   }
   return s;
 }
@@ -297,7 +299,7 @@ CaseResult run_poiseuille_bingham(const CaseContext& ctx) {
   r.state_hash = bs.hash;
   r.particles = bs.particles.back();
   r.steps = bs.steps.back();
-  r.threads = ctx.threads;
+  r.threads = bs.threads;
   return r;
 }
 
