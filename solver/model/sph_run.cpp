@@ -110,11 +110,11 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     // 5. Kick, drift, rates, kick.
     // Inflow particles due by the end of the step join before the rates, so they carry rates.
     const double t_next = on_event ? next_event : time.value() + dt;
-    sph.kick(0.5 * dt);
+    sph.kick(0.5 * dt, time.value() + 0.5 * dt);
     sph.drift(dt);
     sph.emit(t_next);
     sph.compute_rates();
-    sph.kick(0.5 * dt);
+    sph.kick(0.5 * dt, t_next);
     ++step;
     if (on_event) time.set(next_event);
     else time.add(dt);

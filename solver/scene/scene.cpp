@@ -190,9 +190,10 @@ const SectionBinding<BoxParams>& wall_box_binding() {
 const SectionBinding<InflowParams>& inflow_binding() {
   static const auto binding = [] {
     SectionBinding<InflowParams> b("inflow",
-                                   "[[inflow]]: particles released through a rectangle at a speed, following Q(t). "
-                                   "Experimental: under gravity the released jet can tear behind the plane (no fluid "
-                                   "upstream) and stop as unstable; a buffer-zone inlet will replace it",
+                                   "[[inflow]]: particles released through a rectangle at a speed, following Q(t); "
+                                   "each moves at the release velocity until it has travelled one kernel support. "
+                                   "Experimental: spray thrown clear of the flow can fall below [sph] density_min_ratio "
+                                   "and stop the run (exit 3)",
                                    true);
     b.text("name", &InflowParams::name, std::string(), "a name for messages and outputs")
         .vec3("center", &InflowParams::center, "m", Range::any(), std::nullopt, "centre of the release rectangle")

@@ -86,17 +86,21 @@ std::size_t InflowSource::due(double t) const {
   return static_cast<std::size_t>(std::floor(hydrograph_.volume(t) / volume_per_particle_ * (1.0 + 1e-12)));
 }
 
-std::array<double, 6> InflowSource::particle(std::size_t k, double t) const {
-  // Particle k belongs to layer k / sites. A layer leaves the rectangle when the volume
-  // released reaches its end; each layer then moves along the normal at the inflow speed. The
-  // release time of particle k is when V(t) reaches (k + 1) dp^3, found by bisection on V.
+double InflowSource::release_time(std::size_t k, double t_upper) const {
   const double target = static_cast<double>(k + 1) * volume_per_particle_;
-  double lo = 0.0, hi = t;
+  double lo = 0.0, hi = t_upper;
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
     (hydrograph_.volume(mid) * (1.0 + 1e-12) >= target ? hi : lo) = mid;
   }
-  const double travelled = p_.speed * (t - hi);
+  return hi;
+}
+
+std::array<double, 6> InflowSource::particle(std::size_t k, double t) const {
+  // Particle k belongs to layer k / sites. A layer leaves the rectangle when the volume
+  // released reaches its end; each layer then moves along the normal at the inflow speed. The
+  // release time of particle k is when V(t) reaches (k + 1) dp^3, found by bisection on V.
+  const double travelled = p_.speed * (t - release_time(k, t));
   const auto& s = sites_[k % sites_.size()];
   std::array<double, 6> out{};
   for (int a = 0; a < 3; ++a) {

@@ -36,6 +36,8 @@ class InflowSource {
   std::size_t due(double t) const;
   // Position and velocity of the k-th particle released (k from 0), at time t >= its release.
   std::array<double, 6> particle(std::size_t k, double t) const;
+  // When the k-th particle is released (V reaches (k + 1) dp^3).
+  double release_time(std::size_t k, double t_upper) const;
   std::size_t sites() const { return sites_.size(); }
   double area() const;
   const InflowParams& params() const { return p_; }

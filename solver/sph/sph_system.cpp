@@ -11,19 +11,20 @@ namespace sphfdem {
 
 void ParticleArrays::resize(std::size_t n) {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &ax, &ay, &az, &rho, &drho, &e, &de, &p, &mass, &mu,
-                  &shear_rate, &laplacian_scale, &gradient_scale})
+                  &shear_rate, &laplacian_scale, &gradient_scale, &guided_until})
     v->assign(n, 0.0);
   id.assign(n, 0);
 }
 
 void ParticleArrays::reserve(std::size_t n) {
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &ax, &ay, &az, &rho, &drho, &e, &de, &p, &mass, &mu,
-                  &shear_rate, &laplacian_scale, &gradient_scale})
+                  &shear_rate, &laplacian_scale, &gradient_scale, &guided_until})
     v->reserve(n);
   id.reserve(n);
 }
 
-void ParticleArrays::add_fluid(const std::array<double, 6>& s, double density, double m, std::int64_t new_id) {
+void ParticleArrays::add_fluid(const std::array<double, 6>& s, double density, double m, std::int64_t new_id,
+                               double guided) {
   const std::size_t at = fluid;
   auto grow = [&](std::vector<double>& v, double value) {
     v.push_back(0.0);
@@ -32,7 +33,9 @@ void ParticleArrays::add_fluid(const std::array<double, 6>& s, double density, d
   };
   grow(x, s[0]), grow(y, s[1]), grow(z, s[2]);
   grow(vx, s[3]), grow(vy, s[4]), grow(vz, s[5]);
-  for (auto* v : {&wx, &wy, &wz, &ax, &ay, &az, &drho, &e, &de, &p, &mu, &shear_rate}) grow(*v, 0.0);
+  grow(wx, s[3]), grow(wy, s[4]), grow(wz, s[5]);  // the release velocity, kept while guided
+  grow(guided_until, guided);
+  for (auto* v : {&ax, &ay, &az, &drho, &e, &de, &p, &mu, &shear_rate}) grow(*v, 0.0);
   grow(laplacian_scale, 1.0), grow(gradient_scale, 1.0);
   grow(rho, density), grow(mass, m);
   id.push_back(0);
@@ -46,7 +49,7 @@ void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vecto
   const std::size_t n = size();
   scratch.resize(n);
   for (auto* v : {&x, &y, &z, &vx, &vy, &vz, &wx, &wy, &wz, &ax, &ay, &az, &rho, &drho, &e, &de, &p, &mass, &mu,
-                  &shear_rate, &laplacian_scale, &gradient_scale}) {
+                  &shear_rate, &laplacian_scale, &gradient_scale, &guided_until}) {
     for (std::size_t i = 0; i < n; ++i) scratch[i] = (*v)[order[i]];
     v->swap(scratch);
   }
@@ -112,8 +115,13 @@ std::size_t SphSystem::emit(double t) {
   const double rho0 = eos_.reference_density(), m = rho0 * params_.dp * params_.dp * params_.dp;
   for (std::size_t k = 0; k < inflows_.size(); ++k) {
     const std::size_t due = inflows_[k].due(t);
+    // A released particle is guided (moves at the release velocity) until it has travelled one
+    // kernel support: the fluid just past the plane then always has fluid behind it, as it
+    // would upstream of a real inlet, and the jet does not tear at its tail.
+    const double guide = 2.0 * h_ / inflows_[k].params().speed;
     for (; released_[k] < due; ++released_[k], ++added) {
-      p_.add_fluid(inflows_[k].particle(released_[k], t), rho0, m, next_id_++);
+      const double t_release = inflows_[k].release_time(released_[k], t);
+      p_.add_fluid(inflows_[k].particle(released_[k], t), rho0, m, next_id_++, t_release + guide);
     }
   }
   return added;
@@ -397,15 +405,20 @@ double SphSystem::stable_step() const {
   return dt;
 }
 
-void SphSystem::kick(double dt) {
+void SphSystem::kick(double dt, double t) {
   ParticleArrays& P = p_;
   const long nf = static_cast<long>(P.fluid);
   const bool energy = energy_;
+  const bool guided = !inflows_.empty();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < nf; ++i) {
-    P.vx[i] += dt * P.ax[i];
-    P.vy[i] += dt * P.ay[i];
-    P.vz[i] += dt * P.az[i];
+    if (guided && t < P.guided_until[i]) {
+      P.vx[i] = P.wx[i], P.vy[i] = P.wy[i], P.vz[i] = P.wz[i];
+    } else {
+      P.vx[i] += dt * P.ax[i];
+      P.vy[i] += dt * P.ay[i];
+      P.vz[i] += dt * P.az[i];
+    }
     P.rho[i] += dt * P.drho[i];
     if (energy) P.e[i] += dt * P.de[i];
   }

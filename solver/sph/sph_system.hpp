@@ -38,6 +38,7 @@ struct ParticleArrays {
   std::vector<double> laplacian_scale;  // renormalisation of the viscous term [1]
   std::vector<double> gradient_scale;   // renormalisation of pressure gradient and divergence [1]
   std::vector<std::int64_t> id;         // stable identity, kept through reordering
+  std::vector<double> guided_until;     // fluid released by an inflow: kinematic until then [s]
   std::size_t size() const { return fluid + wall; }
   void resize(std::size_t n);
   // Applies a permutation within the fluid block and within the wall block.
@@ -45,7 +46,8 @@ struct ParticleArrays {
                std::vector<std::int64_t>& scratch_id);
   void reserve(std::size_t n);
   // Adds a fluid particle at the end of the fluid block (the first wall moves to the end).
-  void add_fluid(const std::array<double, 6>& state, double rho, double mass, std::int64_t id);
+  void add_fluid(const std::array<double, 6>& state, double rho, double mass, std::int64_t id,
+                 double guided_until = 0.0);
 };
 
 struct SphDiagnostics {
@@ -64,7 +66,9 @@ class SphSystem {
   void compute_rates();
   // Largest step allowed by the acoustic (CFL), force and viscous limits at the current rates.
   double stable_step() const;
-  void kick(double dt);   // v += dt a, rho += dt drho (fluid)
+  // v += dt a, rho += dt drho (fluid). Particles still in their inflow's guided stretch move at
+  // the release velocity regardless of forces, t being the time the kick ends at.
+  void kick(double dt, double t);
   void drift(double dt);  // x += dt v (fluid), wrapped on periodic axes
   void reorder();         // permute arrays into grid-cell order (memory locality)
   // Releases the inflow particles due by time t; returns how many were added.
