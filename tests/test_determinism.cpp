@@ -1,5 +1,6 @@
 // DESIGN.md §4: the same scene and build give bit-identical results on any thread count, and
-// on repeated runs. The 20000-element bar of tests/data is large enough to run threaded.
+// on repeated runs. Each test runs a scene on 1 and on 2 threads and compares the state hash
+// and the whole time series.
 #include <gtest/gtest.h>
 
 #include "model/model.hpp"
@@ -9,6 +10,8 @@
 namespace sphfdem {
 namespace {
 
+const std::filesystem::path source = SPHFDEM_SOURCE_DIR;
+
 std::string run_hash(const Scene& scene, int threads, const std::filesystem::path& out) {
   RunOptions o;
   o.out_dir = out;
@@ -17,54 +20,36 @@ std::string run_hash(const Scene& scene, int threads, const std::filesystem::pat
   return run_scene(scene, o).state_hash;
 }
 
-TEST(Determinism, SameStateHashOnOneAndTwoThreadsAndOnRepeat) {
-  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "tests" / "data" / "determinism_bar.toml");
-  test::TempDir dir("det");
+// Runs the scene on 1 and 2 threads (and `repeats` more times on 2); all must agree exactly.
+void expect_thread_independent(const Scene& scene, const std::string& tag, int repeats = 0) {
+  test::TempDir dir(tag);
   const std::string one = run_hash(scene, 1, dir / "t1");
-  const std::string two = run_hash(scene, 2, dir / "t2");
-  const std::string again = run_hash(scene, 2, dir / "t2b");
-  EXPECT_EQ(one, two);
-  EXPECT_EQ(two, again);
+  EXPECT_EQ(one, run_hash(scene, 2, dir / "t2"));
+  for (int r = 0; r < repeats; ++r) EXPECT_EQ(one, run_hash(scene, 2, dir / "repeat" / std::to_string(r)));
   EXPECT_EQ(test::read_file(dir / "t1" / "series.csv"), test::read_file(dir / "t2" / "series.csv"));
 }
 
-}  // namespace
-}  // namespace sphfdem
-
-namespace sphfdem {
-namespace {
-
-TEST(Determinism, SphRunIsBitIdenticalOnOneAndTwoThreads) {
-  // A short run of the Newtonian channel: every SPH loop is threaded, reordering included.
-  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "verification" / "poiseuille_bingham" /
-                                     "newtonian.toml",
-                                 SceneUse::run, {"run.end_time=0.02", "output.snapshot_interval=0", "sph.reorder_interval=7", "output.snapshots=false"});
-  test::TempDir dir("detsph");
-  const std::string one = run_hash(scene, 1, dir / "t1");
-  const std::string two = run_hash(scene, 2, dir / "t2");
-  EXPECT_EQ(one, two);
-  EXPECT_EQ(test::read_file(dir / "t1" / "series.csv"), test::read_file(dir / "t2" / "series.csv"));
+TEST(Determinism, BarIsBitIdenticalOnOneAndTwoThreadsAndOnRepeat) {
+  // 20000 elements: large enough that every structural loop runs threaded.
+  expect_thread_independent(read_scene(source / "tests" / "data" / "determinism_bar.toml"), "det", 1);
 }
 
-}  // namespace
-}  // namespace sphfdem
-
-namespace sphfdem {
-namespace {
+TEST(Determinism, SphChannelIsBitIdenticalOnOneAndTwoThreads) {
+  // A short run of the Newtonian channel: two neighbour passes, kernel corrections, reordering.
+  expect_thread_independent(
+      read_scene(source / "verification" / "poiseuille_bingham" / "newtonian.toml", SceneUse::run,
+                 {"run.end_time=0.02", "output.snapshot_interval=0", "sph.reorder_interval=7", "output.snapshots=false"}),
+      "detsph");
+}
 
 TEST(Determinism, DamBreakIsBitIdenticalOnOneAndTwoThreads) {
   // A short, coarse run of the CaseDambreak benchmark scene: walls, artificial viscosity and
   // density diffusion, the fused single-pass loop, reordering every 5 steps.
-  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "verification" / "benchmark_dambreak" /
-                                     "dambreak.toml",
-                                 SceneUse::run,
-                                 {"sph.dp=0.04", "run.end_time=0.02", "output.snapshot_interval=0",
-                                  "output.snapshots=false", "sph.reorder_interval=5"});
-  test::TempDir dir("detdam");
-  const std::string one = run_hash(scene, 1, dir / "t1");
-  const std::string two = run_hash(scene, 2, dir / "t2");
-  EXPECT_EQ(one, two);
-  EXPECT_EQ(test::read_file(dir / "t1" / "series.csv"), test::read_file(dir / "t2" / "series.csv"));
+  expect_thread_independent(
+      read_scene(source / "verification" / "benchmark_dambreak" / "dambreak.toml", SceneUse::run,
+                 {"sph.dp=0.04", "run.end_time=0.02", "output.snapshot_interval=0", "output.snapshots=false",
+                  "sph.reorder_interval=5"}),
+      "detdam");
 }
 
 }  // namespace

@@ -247,33 +247,31 @@ CaseResult run_poiseuille_bingham(const CaseContext& ctx) {
   for (std::size_t i = 0; i < ns.dp.size(); ++i) wp.push_back({ns.wall_s[i], ns.error[i], bs.wall_s[i], bs.error[i]});
   write_csv(ctx.report_dir / "work_precision.csv",
             {"newtonian_wall [s]", "newtonian_error", "bingham_wall [s]", "bingham_error"}, wp);
-  // Fine steady profile as the regression series.
-  std::vector<std::vector<double>> reg;
-  for (std::size_t k = 0; k < ns.finals.back().y.size(); ++k) reg.push_back({ns.finals.back().y[k], ns.finals.back().u[k]});
-  write_csv(ctx.report_dir / "regression" / "newtonian_profile.csv", {"y [m]", "u [m/s]"}, reg);
-  reg.clear();
-  for (std::size_t k = 0; k < bs.finals.back().y.size(); ++k) reg.push_back({bs.finals.back().y[k], bs.finals.back().u[k]});
-  write_csv(ctx.report_dir / "regression" / "bingham_profile.csv", {"y [m]", "u [m/s]"}, reg);
+  // Fine steady profiles as the regression series.
+  auto regression_csv = [&](const std::string& name, const Profile& p) {
+    std::vector<std::vector<double>> reg;
+    for (std::size_t k = 0; k < p.y.size(); ++k) reg.push_back({p.y[k], p.u[k]});
+    write_csv(ctx.report_dir / "regression" / (name + ".csv"), {"y [m]", "u [m/s]"}, reg);
+  };
+  regression_csv("newtonian_profile", ns.finals.back());
+  regression_csv("bingham_profile", bs.finals.back());
   r.regression.push_back({"newtonian_profile", 1e-9, 1e-15});
   r.regression.push_back({"bingham_profile", 1e-9, 1e-12});
 
-  Plot pn;
-  pn.file = "newtonian_profiles.png";
-  pn.title = "Newtonian Poiseuille flow: steady profiles against u = G (H^2 - y^2) / (2 mu)";
-  pn.xlabel = "y [m]";
-  pn.ylabel = "u [m/s]";
-  pn.series = {{"newtonian_exact.csv", "y [m]", "u_exact [m/s]", "analytic", "lines"}};
-  for (int rows : rows_per_resolution)
-    pn.series.push_back({"newtonian_profile_" + std::to_string(rows) + ".csv", "y [m]", "u_sph [m/s]",
-                         "SPH, " + std::to_string(rows) + " rows", "points"});
-  r.plots.push_back(pn);
-  Plot pb = pn;
-  pb.file = "bingham_profiles.png";
-  pb.title = "Bingham (Eq. 21: tau0 120 Pa, eta0 1.5 Pa s, k 4 Pa s) against the two-zone profile";
-  pb.series = {{"bingham_exact.csv", "y [m]", "u_exact [m/s]", "analytic", "lines"}};
-  for (int rows : rows_per_resolution)
-    pb.series.push_back({"bingham_profile_" + std::to_string(rows) + ".csv", "y [m]", "u_sph [m/s]",
-                         "SPH, " + std::to_string(rows) + " rows", "points"});
+  auto profile_plot = [&](const std::string& flow, const std::string& title) {
+    Plot p;
+    p.file = flow + "_profiles.png";
+    p.title = title;
+    p.xlabel = "y [m]";
+    p.ylabel = "u [m/s]";
+    p.series = {{flow + "_exact.csv", "y [m]", "u_exact [m/s]", "analytic", "lines"}};
+    for (int rows : rows_per_resolution)
+      p.series.push_back({flow + "_profile_" + std::to_string(rows) + ".csv", "y [m]", "u_sph [m/s]",
+                          "SPH, " + std::to_string(rows) + " rows", "points"});
+    return p;
+  };
+  r.plots.push_back(profile_plot("newtonian", "Newtonian Poiseuille flow: steady profiles against u = G (H^2 - y^2) / (2 mu)"));
+  Plot pb = profile_plot("bingham", "Bingham (Eq. 21: tau0 120 Pa, eta0 1.5 Pa s, k 4 Pa s) against the two-zone profile");
   pb.extra = {"set arrow from first -5e-4, graph 0 to first -5e-4, graph 1 nohead dt 2",
               "set arrow from first 5e-4, graph 0 to first 5e-4, graph 1 nohead dt 2",
               "set label 'yield surface' at first 5.2e-4, graph 0.1"};
