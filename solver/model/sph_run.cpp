@@ -87,7 +87,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   RunSummary summary;
   summary.status = "completed";
   const double min_dt = 1e-14 * end;  // a step this small means the run has stalled
-  double power_before = sph.diagnostics().viscous_power;
+  double power_before = sph.viscous_power();
   const auto t_loop = std::chrono::steady_clock::now();
 
   while (time.value() < end) {
@@ -133,12 +133,12 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     }
 
     // 7. Observers: E_V by the trapezoidal rule on the viscous power.
-    const SphDiagnostics d = sph.diagnostics();
-    dissipated += 0.5 * dt * (power_before + d.viscous_power);
-    power_before = d.viscous_power;
+    const double power = sph.viscous_power();
+    dissipated += 0.5 * dt * (power_before + power);
+    power_before = power;
     const bool final_step = t >= end;
     if (series_dt <= 0.0 || t >= static_cast<double>(next_series) * series_dt * (1.0 - 1e-12) || final_step) {
-      row(t, dt, d);
+      row(t, dt, sph.diagnostics());  // the full diagnostics only when a row is written
       if (series_dt > 0.0) next_series = static_cast<long>(std::floor(t / series_dt * (1.0 + 1e-12))) + 1;
     }
     if (snapshots && (final_step || (snap_dt > 0.0 && on_event && t < end))) {

@@ -28,22 +28,12 @@ class NeighbourGrid {
 
   // Does any marked particle sit in the stencil around point p?
   bool marked_near(double px, double py, double pz) const {
-    const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
-    for (int dk = -reach; dk <= reach; ++dk) {
-      int k = c2 + dk;
-      double s = 0.0;
-      if (!wrap(k, s, 2)) continue;
-      for (int dj = -reach; dj <= reach; ++dj) {
-        int j = c1 + dj;
-        if (!wrap(j, s, 1)) continue;
-        for (int di = -reach; di <= reach; ++di) {
-          int i = c0 + di;
-          if (!wrap(i, s, 0)) continue;
-          if (marked_[(static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i] != 0) return true;
-        }
-      }
-    }
-    return false;
+    bool found = false;
+    for_each_cell(px, py, pz, [&](std::size_t cell, double, double, double) {
+      found = marked_[cell] != 0;
+      return !found;
+    });
+    return found;
   }
 
   // Calls f(j, dx, dy, dz, r2) for every particle j within the support of point (px, py, pz),
@@ -51,6 +41,27 @@ class NeighbourGrid {
   template <class F>
   void for_each_neighbour(double px, double py, double pz, const double* x, const double* y, const double* z,
                           F&& f) const {
+    for_each_cell(px, py, pz, [&](std::size_t cell, double sx, double sy, double sz) {
+      for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
+        const std::uint32_t q = sorted_[s];
+        const double dx = px - x[q] + sx, dy = py - y[q] + sy, dz = pz - z[q] + sz;
+        const double r2 = dx * dx + dy * dy + dz * dz;
+        if (r2 < support2_) f(q, dx, dy, dz, r2);
+      }
+      return true;
+    });
+  }
+
+  // Particle indices in cell order (the order the arrays are permuted to when reordering).
+  const std::vector<std::uint32_t>& sorted() const { return sorted_; }
+  std::array<int, 3> cells() const { return n_; }
+  double cell_size(int axis) const { return size_[axis]; }
+
+ private:
+  // Visits the stencil of cells around point p in the fixed z, y, x order of offsets, calling
+  // g(cell, sx, sy, sz) with the periodic image shift of that cell; g returns false to stop.
+  template <class G>
+  void for_each_cell(double px, double py, double pz, G&& g) const {
     const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
     for (int dk = -reach; dk <= reach; ++dk) {
       int k = c2 + dk;
@@ -64,24 +75,12 @@ class NeighbourGrid {
           int i = c0 + di;
           double sx = 0.0;
           if (!wrap(i, sx, 0)) continue;
-          const std::size_t cell = (static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i;
-          for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
-            const std::uint32_t q = sorted_[s];
-            const double dx = px - x[q] + sx, dy = py - y[q] + sy, dz = pz - z[q] + sz;
-            const double r2 = dx * dx + dy * dy + dz * dz;
-            if (r2 < support2_) f(q, dx, dy, dz, r2);
-          }
+          if (!g((static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i, sx, sy, sz)) return;
         }
       }
     }
   }
 
-  // Particle indices in cell order (the order the arrays are permuted to when reordering).
-  const std::vector<std::uint32_t>& sorted() const { return sorted_; }
-  std::array<int, 3> cells() const { return n_; }
-  double cell_size(int axis) const { return size_[axis]; }
-
- private:
   int cell_coord(double v, int axis) const {
     int c = static_cast<int>((v - min_[axis]) * inv_size_[axis]);
     if (v < min_[axis]) c = 0;  // outside a closed side: the edge cell (distances still checked)

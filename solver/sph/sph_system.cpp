@@ -497,22 +497,33 @@ std::string SphSystem::describe(std::size_t i) const {
   return b;
 }
 
+double SphSystem::viscous_power() const {
+  // Called every step for E_V: inviscid flows skip it, and the buffer is reused.
+  const ParticleArrays& P = p_;
+  const std::size_t nf = P.fluid;
+  if (max_mu_ == 0.0) return 0.0;
+  std::vector<double>& power = diag_[0];
+  power.resize(nf);
+  for (std::size_t i = 0; i < nf; ++i) power[i] = P.mass[i] / P.rho[i] * P.mu[i] * P.shear_rate[i] * P.shear_rate[i];
+  return pairwise_sum(power);
+}
+
 SphDiagnostics SphSystem::diagnostics() const {
   const ParticleArrays& P = p_;
   const std::size_t nf = P.fluid;
-  std::vector<double> ke(nf), power(nf), mom(nf), mass(nf);
+  std::vector<double>&ke = diag_[1], &mom = diag_[2], &mass = diag_[3];
+  ke.resize(nf), mom.resize(nf), mass.resize(nf);
   double vmax = 0.0;
   for (std::size_t i = 0; i < nf; ++i) {
     const double v2 = P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i];
     ke[i] = 0.5 * P.mass[i] * v2;
-    power[i] = P.mass[i] / P.rho[i] * P.mu[i] * P.shear_rate[i] * P.shear_rate[i];
     mom[i] = P.mass[i] * P.vx[i];
     mass[i] = P.mass[i];
     vmax = std::max(vmax, std::sqrt(v2));
   }
   SphDiagnostics d;
   d.kinetic_energy = pairwise_sum(ke);
-  d.viscous_power = pairwise_sum(power);
+  d.viscous_power = viscous_power();
   const double total_mass = pairwise_sum(mass);
   d.mean_vx = total_mass > 0.0 ? pairwise_sum(mom) / total_mass : 0.0;
   d.max_speed = vmax;

@@ -81,6 +81,7 @@ class SphSystem {
   std::size_t first_bad_particle() const;
   std::string describe(std::size_t i) const;
   SphDiagnostics diagnostics() const;
+  double viscous_power() const;  // [W], sum of V mu gamma_dot^2 over the fluid
 
   MeshFields mesh_fields() const;
   const ParticleArrays& particles() const { return p_; }
@@ -107,6 +108,7 @@ class SphSystem {
   NeighbourGrid fluid_grid_;  // fluid particles only: the walls' Adami sums look at nothing else
   std::vector<double> scratch_;
   std::vector<double> prho2_;
+  mutable std::array<std::vector<double>, 4> diag_;  // reused buffers of the diagnostics
   std::vector<std::int64_t> scratch_id_;
   long long pairs_ = 0;
   std::vector<InflowSource> inflows_;
