@@ -71,5 +71,14 @@ TEST(Determinism, FdemContactIsBitIdenticalOnOneAndTwoThreads) {
                             "detfdemc");
 }
 
+TEST(Determinism, FlowOnStructureIsBitIdenticalOnOneAndTwoThreads) {
+  // The hydrostatic_wall case for 0.03 s: particles on a wall of tetrahedra, reactions gathered
+  // on its nodes, the energy budget's sums.
+  expect_thread_independent(read_scene(source / "verification" / "hydrostatic_wall" / "wall.toml", SceneUse::run,
+                                       {"run.end_time=0.03", "output.snapshots=false", "output.snapshot_interval=0",
+                                        "sph.reorder_interval=5"}),
+                            "detcoupled");
+}
+
 }  // namespace
 }  // namespace sphfdem

@@ -189,6 +189,48 @@ TEST(ParticleSurfaceContact, PenaltyStickAndSlipOnOneParticle) {
   EXPECT_EQ(contact.contacts(), 0);
 }
 
+TEST(ParticleSurfaceContact, DeformableFaceTakesTheReactionByBarycentricWeights) {
+  // One triangle of a structure, nodes 0 1 2 of 4 (node 3 unused), normal +z, moving at
+  // (0.2, 0, 0); one particle inside the contact thickness above it.
+  ContactSurface face;
+  face.name = "structure";
+  face.stiffness = 1000.0;
+  face.friction = 0.5;
+  ParticleSurfaceContact contact({}, 0.01);
+  contact.add_deformable(face, {{0, 1, 2}}, 4);
+  const double xs[12] = {0, 0, 0, 1, 0, 0, 0, 1, 0, 5, 5, 5};
+  const double vs[12] = {0.2, 0, 0, 0.2, 0, 0, 0.2, 0, 0, 0, 0, 0};
+  contact.update_deformable(xs, vs);
+  const double m = 0.1;
+  double x = 0.2, y = 0.3, z = 0.008, vx = 1.0, vy = 0.0, vz = 0.0, ax = 0, ay = 0, az = 0;
+  contact.normal_forces(1, &x, &y, &z, &vx, &vy, &vz, &m, &ax, &ay, &az);
+  EXPECT_NEAR(az * m, 1000.0 * 0.002, 1e-12);  // Eq. 8
+  // Friction acts on the velocity relative to the face: 0.8 m/s, slip by mu F_n dt / m = 0.1.
+  contact.friction(1, 0.01, &m, &vx, &vy, &vz);
+  EXPECT_NEAR(vx, 0.9, 1e-12);
+  double f[12] = {0};
+  const double inverse_mass[12] = {1, 1, 1, 2, 2, 2, 4, 4, 4, 1, 1, 1};
+  const double k_over_m = contact.add_node_reactions(f, inverse_mass);
+  // Weights of (0.2, 0.3) on the triangle: 0.5, 0.2, 0.3; the reactions sum to minus the
+  // particle's force, normal and friction.
+  const double w[3] = {0.5, 0.2, 0.3};
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_NEAR(f[3 * k + 2], -w[k] * 2.0, 1e-12);
+    EXPECT_NEAR(f[3 * k + 0], -w[k] * (-0.1 * m / 0.01), 1e-12);
+  }
+  EXPECT_EQ(f[9] + f[10] + f[11], 0.0);
+  EXPECT_NEAR(k_over_m, std::max({0.5 * 1000.0 * 1, 0.2 * 1000.0 * 2, 0.3 * 1000.0 * 4}), 1e-9);
+  const Vec3 total = contact.surface_force(0);
+  EXPECT_NEAR(total.z(), f[2] + f[5] + f[8], 1e-12);
+  EXPECT_NEAR(contact.spring_energy(), 0.5 * 1000.0 * 0.002 * 0.002, 1e-15);
+  // The face moves away: the particle is out of reach.
+  const double xs2[12] = {0, 0, -1, 1, 0, -1, 0, 1, -1, 5, 5, 5};
+  contact.update_deformable(xs2, vs);
+  ax = ay = az = 0.0;
+  contact.normal_forces(1, &x, &y, &z, &vx, &vy, &vz, &m, &ax, &ay, &az);
+  EXPECT_EQ(contact.contacts(), 0);
+}
+
 TEST(ParticleSurfaceContact, CornerParticleFeelsBothSurfaces) {
   ContactSurface ground, wall;
   ground.mesh = rectangle_mesh(Vec3(-1, -1, 0), Vec3(2, 0, 0), Vec3(0, 2, 0));  // normal +z

@@ -21,9 +21,9 @@ ParticleSurfaceContact::ParticleSurfaceContact(std::vector<ContactSurface> surfa
       for (int k = 0; k < 3; ++k) lo = lo.cwiseMin(m.vertices[f[k]]), hi = hi.cwiseMax(m.vertices[f[k]]);
     }
   }
-  SPHFDEM_VERIFY(!triangles_.empty(), "no contact surfaces");
-  SPHFDEM_REQUIRE(input, surfaces_.size() <= 16,
-                  surfaces_.size() << " [[surface]] sections; allowed: at most 16 (merge meshes into one file)");
+  SPHFDEM_REQUIRE(input, surfaces_.size() <= 15,
+                  surfaces_.size() << " [[surface]] sections; allowed: at most 15 (merge meshes into one file)");
+  if (triangles_.empty()) return;  // a deformable surface alone
   // A static grid over the surfaces, grown by the thickness; each triangle is binned into every
   // cell its (grown) bounding box overlaps, so a particle looks only in its own cell. Cells are
   // at least two thicknesses wide, and there are at most about 2e6 of them.
@@ -40,40 +40,96 @@ ParticleSurfaceContact::ParticleSurfaceContact(std::vector<ContactSurface> surfa
   });
 }
 
+void ParticleSurfaceContact::add_deformable(ContactSurface surface, std::vector<std::array<int, 3>> faces,
+                                            std::size_t nodes) {
+  SPHFDEM_VERIFY(deformable_ < 0, "one deformable surface only");
+  surfaces_.push_back(std::move(surface));
+  deformable_ = static_cast<int>(surfaces_.size()) - 1;
+  node_velocity_.assign(3 * nodes, 0.0);
+  node_stiffness_.assign(nodes, 0.0);
+  set_deformable_faces(std::move(faces));
+}
+
+void ParticleSurfaceContact::set_deformable_faces(std::vector<std::array<int, 3>> faces) {
+  for (const auto& f : faces)
+    for (int k = 0; k < 3; ++k)
+      SPHFDEM_VERIFY(f[k] >= 0 && static_cast<std::size_t>(f[k]) < node_stiffness_.size(), "face node out of range");
+  faces_ = std::move(faces);
+  moving_.assign(faces_.size(), Triangle{});
+}
+
+void ParticleSurfaceContact::update_deformable(const double* x, const double* v) {
+  if (deformable_ < 0) return;
+  std::copy(v, v + node_velocity_.size(), node_velocity_.begin());
+  Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (std::size_t t = 0; t < faces_.size(); ++t) {
+    const auto& f = faces_[t];
+    Triangle& tr = moving_[t];
+    tr.a = Vec3(x[3 * f[0]], x[3 * f[0] + 1], x[3 * f[0] + 2]);
+    tr.b = Vec3(x[3 * f[1]], x[3 * f[1] + 1], x[3 * f[1] + 2]);
+    tr.c = Vec3(x[3 * f[2]], x[3 * f[2] + 1], x[3 * f[2] + 2]);
+    const Vec3 n = (tr.b - tr.a).cross(tr.c - tr.a);
+    const double len = n.norm();
+    tr.n = len > 0.0 ? Vec3(n / len) : Vec3::UnitZ();
+    tr.surface = deformable_;
+    lo = lo.cwiseMin(tr.a).cwiseMin(tr.b).cwiseMin(tr.c);
+    hi = hi.cwiseMax(tr.a).cwiseMax(tr.b).cwiseMax(tr.c);
+  }
+  if (faces_.empty()) return;
+  // Rebuilt every step (the structure moves); cells as for the rigid grid, at most about 2e5.
+  const Vec3 extent = hi - lo + Vec3::Constant(2.0 * thickness_);
+  const double cell = std::max(2.0 * thickness_, std::cbrt(extent.prod() / 2e5));
+  std::array<long, 3> dims{};
+  for (int d = 0; d < 3; ++d) dims[d] = std::max(1L, static_cast<long>(std::ceil(extent[d] / cell)));
+  moving_bins_.reset(lo - Vec3::Constant(thickness_), cell, dims);
+  moving_bins_.fill(moving_.size(), thickness_, [&](std::size_t i, Vec3& tlo, Vec3& thi) {
+    const Triangle& t = moving_[i];
+    tlo = t.a.cwiseMin(t.b).cwiseMin(t.c);
+    thi = t.a.cwiseMax(t.b).cwiseMax(t.c);
+    return true;
+  });
+}
+
 void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const double* y, const double* z,
                                            const double* vx, const double* vy, const double* vz, const double* mass,
                                            double* ax, double* ay, double* az) {
   records_.resize(n);
   const long count = static_cast<long>(n);
+  const bool rigid = !triangles_.empty(), moving = deformable_ >= 0 && !faces_.empty();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < count; ++i) {
     Record rec;  // friction forces are set by the kicks that follow
     const Vec3 p(x[i], y[i], z[i]);
-    const long c = bins_.cell_of(p, false);
-    if (c >= 0) {
-      const auto [first, last] = bins_.items(c);
-      // Nearest point of each surface within the thickness (ties: the lower triangle index).
-      double best[max_contacts], depth[max_contacts];
-      Vec3 direction[max_contacts];
-      int slot_of_surface[16];
-      for (int k = 0; k < 16; ++k) slot_of_surface[k] = -1;
+    // Nearest point of each surface within the thickness (ties: the lower triangle index).
+    double best[max_contacts], depth[max_contacts];
+    Vec3 direction[max_contacts];
+    int slot_of_surface[16];
+    for (int k = 0; k < 16; ++k) slot_of_surface[k] = -1;
+    auto scan = [&](const BoxBins& bins, const std::vector<Triangle>& tris, bool deformable) {
+      const long c = bins.cell_of(p, false);
+      if (c < 0) return;
+      const auto [first, last] = bins.items(c);
       for (const int* q = first; q != last; ++q) {
-        const Triangle& t = triangles_[*q];
+        const Triangle& t = tris[*q];
         double w[3];
         closest_point_on_triangle(p, t.a, t.b, t.c, w);
         const Vec3 d = p - (w[0] * t.a + w[1] * t.b + w[2] * t.c);
         const double dist = d.norm();
         if (dist >= thickness_) continue;
-        int slot = t.surface < 16 ? slot_of_surface[t.surface] : -1;
+        int slot = slot_of_surface[t.surface];
         if (slot < 0) {
-          if (rec.count == max_contacts || t.surface >= 16) continue;
+          if (rec.count == max_contacts) continue;
           slot = rec.count++;
-          if (t.surface < 16) slot_of_surface[t.surface] = slot;
+          slot_of_surface[t.surface] = slot;
           rec.surface[slot] = t.surface;
           best[slot] = INFINITY;
         }
         if (dist >= best[slot]) continue;
         best[slot] = dist;
+        if (deformable) {
+          rec.face[slot] = *q;
+          for (int k = 0; k < 3; ++k) rec.weight[slot][k] = w[k];
+        }
         const double side = d.dot(t.n);
         if (side >= 0.0) {  // in front: push away from the nearest surface point
           direction[slot] = dist > 0.0 ? Vec3(d / dist) : t.n;
@@ -83,20 +139,32 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
           depth[slot] = thickness_ + dist;
         }
       }
-      const double inv_m = 1.0 / mass[i];
-      for (int k = 0; k < rec.count; ++k) {
-        rec.normal[k] = direction[k];
-        const ContactSurface& sf = surfaces_[rec.surface[k]];
-        rec.fn[k] = sf.stiffness * depth[k];  // Eq. 8
-        if (sf.damping > 0.0) {
-          const double approach = -(vx[i] * direction[k].x() + vy[i] * direction[k].y() + vz[i] * direction[k].z());
-          rec.fn[k] = std::max(0.0, rec.fn[k] + 2.0 * sf.damping * std::sqrt(sf.stiffness * mass[i]) * approach);
-        }
-        rec.friction_force[k].setZero();
-        ax[i] += rec.fn[k] * direction[k].x() * inv_m;
-        ay[i] += rec.fn[k] * direction[k].y() * inv_m;
-        az[i] += rec.fn[k] * direction[k].z() * inv_m;
+    };
+    if (rigid) scan(bins_, triangles_, false);
+    if (moving) scan(moving_bins_, moving_, true);
+    const double inv_m = 1.0 / mass[i];
+    for (int k = 0; k < rec.count; ++k) {
+      rec.normal[k] = direction[k];
+      rec.depth[k] = depth[k];
+      rec.face_velocity[k].setZero();
+      if (rec.face[k] >= 0) {
+        const auto& f = faces_[rec.face[k]];
+        for (int a = 0; a < 3; ++a)
+          for (int d = 0; d < 3; ++d) rec.face_velocity[k][d] += rec.weight[k][a] * node_velocity_[3 * f[a] + d];
       }
+      const ContactSurface& sf = surfaces_[rec.surface[k]];
+      const double spring = sf.stiffness * depth[k];  // Eq. 8
+      const Vec3 rel = Vec3(vx[i], vy[i], vz[i]) - rec.face_velocity[k];
+      const double approach = -rel.dot(direction[k]);
+      rec.fn[k] = spring;
+      if (sf.damping > 0.0) {
+        rec.fn[k] = std::max(0.0, spring + 2.0 * sf.damping * std::sqrt(sf.stiffness * mass[i]) * approach);
+        rec.dashpot_power += (rec.fn[k] - spring) * approach;
+      }
+      rec.friction_force[k].setZero();
+      ax[i] += rec.fn[k] * direction[k].x() * inv_m;
+      ay[i] += rec.fn[k] * direction[k].y() * inv_m;
+      az[i] += rec.fn[k] * direction[k].z() * inv_m;
     }
     records_[i] = rec;
   }
@@ -114,8 +182,8 @@ void ParticleSurfaceContact::friction(std::size_t n, double dt, const double* ma
       const double mu = surfaces_[r.surface[k]].friction;
       r.friction_force[k].setZero();
       if (!(mu > 0.0) || !(dt > 0.0)) continue;
-      const Vec3 v(vx[i], vy[i], vz[i]);
-      const Vec3 vt = v - v.dot(r.normal[k]) * r.normal[k];  // the surfaces are at rest
+      const Vec3 v = Vec3(vx[i], vy[i], vz[i]) - r.face_velocity[k];  // relative to the face
+      const Vec3 vt = v - v.dot(r.normal[k]) * r.normal[k];
       const double speed = vt.norm();
       if (!(speed > 0.0)) continue;
       const double stop = mu * r.fn[k] * dt / mass[i];  // tangential speed friction can take this kick
@@ -148,6 +216,44 @@ Vec3 ParticleSurfaceContact::surface_force(std::size_t s) const {
     }
   }
   return Vec3(pairwise_sum(f[0]), pairwise_sum(f[1]), pairwise_sum(f[2]));
+}
+
+double ParticleSurfaceContact::add_node_reactions(double* f, const double* inverse_mass) {
+  if (deformable_ < 0) return 0.0;
+  std::fill(node_stiffness_.begin(), node_stiffness_.end(), 0.0);
+  const double k_p = surfaces_[deformable_].stiffness;
+  // Serial, in particle order: the order of the sums is fixed whatever the thread count.
+  for (const Record& r : records_) {
+    for (int k = 0; k < r.count; ++k) {
+      if (r.face[k] < 0) continue;
+      const Vec3 on_particle = r.fn[k] * r.normal[k] + r.friction_force[k];
+      const auto& face = faces_[r.face[k]];
+      for (int a = 0; a < 3; ++a) {
+        const double w = r.weight[k][a];
+        for (int d = 0; d < 3; ++d) f[3 * face[a] + d] -= w * on_particle[d];
+        node_stiffness_[face[a]] += w * k_p;
+      }
+    }
+  }
+  double ratio = 0.0;
+  for (std::size_t i = 0; i < node_stiffness_.size(); ++i)
+    ratio = std::max(ratio, node_stiffness_[i] * inverse_mass[3 * i]);
+  return ratio;
+}
+
+double ParticleSurfaceContact::spring_energy() const {
+  std::vector<double> e(records_.size(), 0.0);
+  for (std::size_t i = 0; i < records_.size(); ++i) {
+    const Record& r = records_[i];
+    for (int k = 0; k < r.count; ++k) e[i] += 0.5 * surfaces_[r.surface[k]].stiffness * r.depth[k] * r.depth[k];
+  }
+  return pairwise_sum(e);
+}
+
+double ParticleSurfaceContact::dashpot_power() const {
+  std::vector<double> e(records_.size(), 0.0);
+  for (std::size_t i = 0; i < records_.size(); ++i) e[i] = records_[i].dashpot_power;
+  return pairwise_sum(e);
 }
 
 long ParticleSurfaceContact::contacts() const {

@@ -13,6 +13,12 @@
 // frictional work E_f (the paper's Fig. 12b). Every particle computes its own contact with its
 // nearest surface point (gather form), and per-surface totals are fixed-order sums, so the
 // results do not depend on the thread count (DESIGN.md §4).
+//
+// One surface may be deformable: the free faces of an FDEM structure (Eq. 8-9 with the dam's
+// faces as masters). Its triangles follow the structure's nodes (update_deformable, once per
+// step), the dashpot and friction act on the velocity relative to the face (interpolated from
+// its nodes), and the reaction on the face goes to its three nodes by the barycentric weights
+// of the contact point, gathered serially in particle order (a fixed order: DESIGN.md §4).
 #include <array>
 #include <cstdint>
 #include <string>
@@ -34,7 +40,24 @@ struct ContactSurface {
 
 class ParticleSurfaceContact {
  public:
+  // Rigid surfaces (possibly none, when a deformable one follows).
   ParticleSurfaceContact(std::vector<ContactSurface> surfaces, double thickness);
+
+  // Adds the deformable surface (its mesh is ignored: the faces are node triplets of a
+  // structure with `nodes` nodes, outward normal by the right-hand rule). Its index is
+  // surfaces() - 1 afterwards. Call update_deformable before the next normal_forces.
+  void add_deformable(ContactSurface surface, std::vector<std::array<int, 3>> faces, std::size_t nodes);
+  // Replaces the deformable surface's faces (when failed interfaces expose new ones).
+  void set_deformable_faces(std::vector<std::array<int, 3>> faces);
+  // Moves the deformable surface to node positions x and velocities v (3 per node).
+  void update_deformable(const double* x, const double* v);
+  bool has_deformable() const { return deformable_ >= 0; }
+  int deformable_surface() const { return deformable_; }
+  std::size_t deformable_faces() const { return faces_.size(); }
+  // Adds to f (3 per node) the forces the particles exert on the deformable surface's nodes, at
+  // the last rates and kick; returns max over loaded nodes of (sum of w k_p) * inverse_mass, the
+  // contact's share of the structure's stable step [1/s^2].
+  double add_node_reactions(double* f, const double* inverse_mass);
 
   // Penalty forces at the particles' positions: a += F/m for particles [0, n). Remembers each
   // particle's contact for the friction of the next kicks and for the surface totals. The
@@ -59,12 +82,17 @@ class ParticleSurfaceContact {
   // Largest k_p / m over the particles of mass m: the contact's share of the stable step.
   double max_stiffness_over(double mass) const;
   double thickness() const { return thickness_; }
+  // Energy in the penalty springs at the last rates, sum of k_p d^2 / 2 [J].
+  double spring_energy() const;
+  // Power the normal dashpots took at the last rates [W] (>= 0).
+  double dashpot_power() const;
 
  private:
   struct Triangle {
     Vec3 a, b, c, n;
     int surface;
   };
+
   // A particle's contacts this step, one per surface it touches (the nearest point of each
   // surface), so that in a corner the floor and the wall both push: taking only the nearer
   // one would switch the force's direction as the particle moves and feed energy in.
@@ -75,6 +103,11 @@ class ParticleSurfaceContact {
     Vec3 normal[max_contacts];
     double fn[max_contacts] = {0, 0, 0, 0};
     Vec3 friction_force[max_contacts];  // on the particle, from the last kick [N]
+    double depth[max_contacts] = {0, 0, 0, 0};  // penetration into the thickness [m]
+    double dashpot_power = 0.0;                 // [W]
+    int face[max_contacts] = {-1, -1, -1, -1};  // deformable face, or -1
+    double weight[max_contacts][3];             // barycentric weights on that face
+    Vec3 face_velocity[max_contacts];           // [m/s], zero on rigid surfaces
   };
   std::vector<ContactSurface> surfaces_;
   std::vector<Triangle> triangles_;
@@ -83,6 +116,12 @@ class ParticleSurfaceContact {
   std::vector<Record> records_;
   std::vector<double> work_;  // per particle, this kick
   double frictional_work_ = 0.0;
+  // The deformable surface: faces as node triplets, their current triangles and grid.
+  int deformable_ = -1;
+  std::vector<std::array<int, 3>> faces_;
+  std::vector<Triangle> moving_;
+  BoxBins moving_bins_;
+  std::vector<double> node_velocity_, node_stiffness_;
 };
 
 }  // namespace sphfdem

@@ -234,6 +234,23 @@ void FdemSystem::forces(std::span<const double> u, std::span<double> f) const {
   }
 }
 
+std::vector<std::array<int, 3>> FdemSystem::free_faces() const {
+  std::vector<std::array<int, 3>> faces = mesh_.outer_faces;
+  for (std::size_t e = 0; e < mesh_.interfaces.size(); ++e) {
+    if (!removed_[e]) continue;
+    const auto& c = mesh_.interfaces[e];
+    faces.push_back({c[0], c[1], c[2]});  // (a1 - a0) x (a2 - a0) points out of block a
+    faces.push_back({c[3], c[5], c[4]});  // reversed: out of block b
+  }
+  return faces;
+}
+
+long FdemSystem::removed_interfaces() const {
+  long n = 0;
+  for (char r : removed_) n += r ? 1 : 0;
+  return n;
+}
+
 double FdemSystem::eq32_step() const {
   double dt = INFINITY;
   const double c = std::sqrt(p_.rock.p_wave_modulus() / p_.rock.density);

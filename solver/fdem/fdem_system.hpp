@@ -85,6 +85,10 @@ class FdemSystem final : public MechanicalSystem {
   bool element_removed(std::size_t e) const { return removed_[e] != 0; }
   double interface_area(std::size_t e) const { return area_[e]; }
   double node_mass(std::size_t node) const { return mass_[node]; }
+  // The faces a fluid can touch, outward normals: the outer faces and both faces of every
+  // removed interface element.
+  std::vector<std::array<int, 3>> free_faces() const;
+  long removed_interfaces() const;
   void set_probe_node(std::size_t node, int axis) { probe_dof_ = 3 * node + static_cast<std::size_t>(axis); }
 
  private:

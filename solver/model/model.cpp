@@ -72,6 +72,14 @@ std::vector<std::string> series_columns(const MechanicalSystem& system) {
   return c;
 }
 
+double max_abs(const std::vector<double>& v) {
+  double m = 0.0;
+  for (double x : v) m = std::max(m, std::fabs(x));
+  return m;
+}
+
+}  // namespace
+
 std::unique_ptr<FdemSystem> build_structure(const Scene& scene) {
   const StructureParams& st = *scene.structure;
   const CohesiveParams& co = *scene.cohesive;
@@ -111,14 +119,6 @@ std::unique_ptr<FdemSystem> build_structure(const Scene& scene) {
   }
   return std::make_unique<FdemSystem>(std::move(mesh), std::move(fp));
 }
-
-double max_abs(const std::vector<double>& v) {
-  double m = 0.0;
-  for (double x : v) m = std::max(m, std::fabs(x));
-  return m;
-}
-
-}  // namespace
 
 nlohmann::json structure_record(const FdemSystem& s) {
   const BlockMesh& m = s.mesh();

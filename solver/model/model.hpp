@@ -24,6 +24,8 @@ struct Model {
 };
 
 class FdemSystem;
+// The FDEM structure of a scene's [structure] and [cohesive] sections.
+std::unique_ptr<FdemSystem> build_structure(const Scene& scene);
 // Mesh sizes, quality, step limits and damage totals of a structure (run.json, the log).
 nlohmann::json structure_record(const FdemSystem& system);
 

@@ -4,15 +4,32 @@
 //   v_{n+1} = v_{n+1/2} + dt/2 a_{n+1}   (density and energy likewise).
 // Time is the compensated (Neumaier) sum of the steps taken, and steps are clipped so that
 // snapshots and the end fall exactly on their times.
+//
+// With a [structure] the flow strikes FDEM blocks (the paper's coupled model, Section 3): the
+// blocks' free faces are a deformable contact surface of the particles (Eq. 8-9). The two are
+// advanced together in kick-drift-kick form: the contact reactions reach the nodes as half-step
+// kicks with the particles' kicks, so both sides receive the same impulse (momentum is
+// exchanged exactly), and the blocks' own forces are integrated in between (velocity Verlet,
+// the central difference of Eq. 28-31). By default both take one step, the smaller of the two
+// stable steps: the combined scheme is then plain velocity Verlet. [structure]
+// fluid_subcycling = true takes whole substeps of the blocks inside the flow's step instead:
+// the impulse multiple-time-step scheme (r-RESPA: Tuckerman, Berne & Martyna, J. Chem. Phys.
+// 97 (1992) 1990), faster, but it resonates when the flow's step nears a period of the blocks'
+// fastest modes. Measured on the hydrostatic_wall case with 11 substeps: the wall gained about
+// 0.6 J of kinetic, strain and fracture energy in 1 s (and a first version that held the
+// reactions of the step's start over the substeps did the same).
 #include "model/sph_run.hpp"
 
 #include <chrono>
 #include <cmath>
+#include <map>
 
 #include "core/error.hpp"
+#include "core/fixed_order_sum.hpp"
 #include "core/progress.hpp"
 #include "core/state_hash.hpp"
 #include "core/threads.hpp"
+#include "fdem/fdem_system.hpp"
 #include "io/csv_series.hpp"
 #include "io/hdf5_snapshot.hpp"
 #include "io/json_file.hpp"
@@ -53,6 +70,28 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
                  threads.count());
   }
 
+  // 1b. The structure, when the scene has one, and the energy budget of a run with contact.
+  std::unique_ptr<FdemSystem> structure;
+  std::vector<double> su, sv, sa, sf, sx, ext;  // displacement, velocity, acceleration, force, position, load
+  double structure_step = 0.0;
+  if (scene.structure) {
+    structure = build_structure(scene);
+    const StructureParams& st = *scene.structure;
+    const std::size_t dofs = structure->dof_count(), nodes = dofs / 3;
+    sph.attach_structure("structure", structure->free_faces(), nodes, st.fluid_friction, st.fluid_contact_stiffness,
+                         st.fluid_contact_damping);
+    su.assign(dofs, 0.0), sv.assign(dofs, 0.0), sa.assign(dofs, 0.0), sf.assign(dofs, 0.0), ext.assign(dofs, 0.0);
+    sx.resize(dofs);
+    for (std::size_t i = 0; i < nodes; ++i)
+      for (int d = 0; d < 3; ++d) sx[3 * i + d] = structure->mesh().nodes[i][d];
+    sph.surface_contact()->update_deformable(sx.data(), sv.data());
+    structure_step = structure->stable_step();
+    if (!options.quiet && options.log != nullptr)
+      std::fprintf(options.log, "# structure: %s\n", structure_record(*structure).dump().c_str());
+  }
+  const bool budget = sph.surface_contact() != nullptr;
+  sph.track_energy(budget);
+
   // 2. Outputs.
   std::filesystem::create_directories(options.out_dir);
   std::vector<std::string> columns = {"time [s]",          "dt [s]",           "kinetic_energy [J]",
@@ -68,16 +107,69 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     columns.push_back("surface_contacts");
     columns.push_back("frictional_work [J]");
   }
+  if (structure) {
+    for (auto* c : {"structure_kinetic [J]", "structure_strain [J]", "structure_potential [J]", "fracture_energy [J]",
+                    "failed_interfaces", "substeps"})
+      columns.push_back(c);
+  }
+  if (budget) {
+    // The energy budget: state terms, then dissipations and works integrated over the steps.
+    for (auto* c : {"fluid_kinetic [J]", "fluid_potential [J]", "fluid_internal [J]", "contact_springs [J]",
+                    "viscous_dissipation_discrete [J]", "artificial_viscosity_dissipation [J]", "density_diffusion_work [J]",
+                    "boundary_work [J]", "dashpot_dissipation [J]", "inflow_work [J]", "energy_imbalance [J]",
+                    "energy_scale [J]"})
+      columns.push_back(c);
+  }
   CsvSeriesWriter series(options.out_dir / "series.csv", columns);
   std::unique_ptr<SnapshotWriter> snapshots;
   if (scene.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(options.out_dir / "snapshots");
 
   // 3. Initial rates and state.
   sph.compute_rates();
+  int substeps = 0;
+  auto structure_accelerations = [&] {
+    structure->forces(su, sf);
+    const auto im = structure->inverse_mass();
+    for (std::size_t q = 0; q < sf.size(); ++q) sa[q] = im[q] * sf[q];
+  };
+  // The slow kick: the nodes take the flow's reactions (normal at the last rates, friction of
+  // the particles' last kick) for a time tau. Remembers the contact's share of the stable step.
+  double node_contact_step = INFINITY;
+  auto contact_kick = [&](double tau) {
+    std::fill(ext.begin(), ext.end(), 0.0);
+    const auto im = structure->inverse_mass();
+    const double k_over_m = sph.surface_contact()->add_node_reactions(ext.data(), im.data());
+    node_contact_step = k_over_m > 0.0 ? 1.0 / std::sqrt(k_over_m) : INFINITY;  // half of 2 / omega
+    for (std::size_t q = 0; q < sv.size(); ++q) sv[q] += tau * im[q] * ext[q];
+  };
+  if (structure) structure_accelerations();  // the blocks' own forces only
+  // Energy budget: powers at the rates, integrated by the trapezoidal rule.
+  struct Budget {
+    double viscous = 0, artificial = 0, diffusion = 0, boundary = 0, dashpot = 0, scale = 0;
+  } work;
+  SphEnergy power_before_e = budget ? sph.energy(false) : SphEnergy{};
+  std::vector<double> state0;
+  auto structure_energies = [&]() -> std::array<double, 4> {
+    if (!structure) return {0, 0, 0, 0};
+    const auto im = structure->inverse_mass();
+    std::vector<double> ke(sv.size(), 0.0);
+    for (std::size_t q = 0; q < sv.size(); ++q) ke[q] = im[q] > 0.0 ? 0.5 * sv[q] * sv[q] / im[q] : 0.0;
+    return {pairwise_sum(ke), structure->strain_energy(su), structure->gravity_energy(su),
+            structure->damage_statistics().fracture_energy};
+  };
+  // Terms of the budget that change the mechanical energy, in the order of the columns.
+  auto budget_terms = [&](const SphEnergy& E) {
+    const auto se = structure_energies();
+    const double friction = sph.surface_contact() ? sph.surface_contact()->frictional_work() : 0.0;
+    return std::vector<double>{E.kinetic, E.potential, E.internal, E.contact_springs, se[0], se[1], se[2], se[3],
+                               -work.viscous, -work.artificial, -work.diffusion, -work.boundary, work.dashpot,
+                               friction, -sph.inflow_work()};
+  };
   CompensatedTime time;
   double dissipated = 0.0;  // E_V, the paper's viscous dissipation (Fig. 12a)
   long step = 0;
   double dt = std::min(sph.stable_step(), scene.run.end_time);
+  if (structure && !scene.structure->fluid_subcycling) dt = std::min(dt, scene.run.dt_safety * structure_step);
   auto row = [&](double t, double dt_used, const SphDiagnostics& d) {
     std::vector<double> values = {t, dt_used, d.kinetic_energy, d.max_speed, d.mean_vx, d.viscous_power, dissipated,
                                   static_cast<double>(P.fluid), sph.inflow_volume(t), sph.released_volume()};
@@ -89,6 +181,27 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
       values.push_back(static_cast<double>(contact->contacts()));
       values.push_back(contact->frictional_work());
     }
+    if (structure) {
+      const auto se = structure_energies();
+      values.insert(values.end(), {se[0], se[1], se[2], se[3], static_cast<double>(structure->removed_interfaces()),
+                                   static_cast<double>(substeps)});
+    }
+    if (budget) {
+      const SphEnergy E = sph.energy();
+      const std::vector<double> terms = budget_terms(E);
+      if (state0.empty()) state0 = terms;
+      // Imbalance: the change of the mechanical energy plus everything taken out of it, less
+      // the work put in. Scale: the sum of every term's change, the energy that moved.
+      double imbalance = 0.0, moved = 0.0;
+      for (std::size_t k = 0; k < terms.size(); ++k) {
+        imbalance += terms[k] - state0[k];
+        moved += std::fabs(terms[k] - state0[k]);
+      }
+      work.scale = std::max(work.scale, moved);
+      values.insert(values.end(), {E.kinetic, E.potential, E.internal, E.contact_springs, -work.viscous,
+                                   -work.artificial, work.diffusion, work.boundary, work.dashpot, sph.inflow_work(),
+                                   imbalance, work.scale});
+    }
     series.row(values);
   };
   auto sample = [&](double t, double dt_used) {
@@ -96,8 +209,21 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     row(t, dt_used, d);
     return d;
   };
+  std::map<std::string, std::unique_ptr<SnapshotWriter>> structure_snapshots;
+  auto snapshot = [&](long n, double t) {
+    if (!snapshots) return;
+    snapshots->write(n, t, sph.mesh_fields());
+    if (!structure) return;
+    std::vector<std::pair<std::string, MeshFields>> meshes = {{"structure", structure->mesh_fields(su, sv)}};
+    for (auto& m : structure->extra_meshes(su, sv)) meshes.push_back(std::move(m));
+    for (auto& [name, mesh] : meshes) {
+      auto& writer = structure_snapshots[name];
+      if (!writer) writer = std::make_unique<SnapshotWriter>(options.out_dir / name);
+      writer->write(n, t, mesh);
+    }
+  };
   sample(0.0, 0.0);
-  if (snapshots) snapshots->write(0, 0.0, sph.mesh_fields());
+  snapshot(0, 0.0);
 
   const double end = scene.run.end_time;
   const double snap_dt = scene.output.snapshot_interval, series_dt = scene.output.series_interval;
@@ -130,10 +256,33 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     // Inflow particles due by the end of the step join before the rates, so they carry rates.
     const double t_next = on_event ? next_event : time.value() + dt;
     sph.kick(0.5 * dt, time.value() + 0.5 * dt);
+    if (structure) contact_kick(0.5 * dt);
     sph.drift(dt);
+    if (structure) {
+      // The blocks' own forces over the same dt in whole substeps; then the faces follow.
+      const double bound = scene.run.dt_safety * structure_step;
+      substeps = static_cast<int>(std::ceil(dt / bound * (1.0 - 1e-12)));
+      substeps = std::max(substeps, 1);
+      const double hs = dt / substeps;
+      const long removed_before = structure->removed_interfaces();
+      for (int k = 0; k < substeps; ++k) {
+        for (std::size_t q = 0; q < su.size(); ++q) {
+          sv[q] += 0.5 * hs * sa[q];
+          su[q] += hs * sv[q];
+        }
+        structure_accelerations();
+        for (std::size_t q = 0; q < su.size(); ++q) sv[q] += 0.5 * hs * sa[q];
+      }
+      if (structure->removed_interfaces() != removed_before)
+        sph.surface_contact()->set_deformable_faces(structure->free_faces());
+      for (std::size_t i = 0; i < su.size() / 3; ++i)
+        for (int d = 0; d < 3; ++d) sx[3 * i + d] = structure->mesh().nodes[i][d] + su[3 * i + d];
+      sph.surface_contact()->update_deformable(sx.data(), sv.data());
+    }
     sph.emit(t_next);
     sph.compute_rates();
     sph.kick(0.5 * dt, t_next);
+    if (structure) contact_kick(0.5 * dt);
     ++step;
     if (on_event) time.set(next_event);
     else time.add(dt);
@@ -141,13 +290,27 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
 
     // 6. Health: every fluid particle finite, within the density band and admissible.
     const std::size_t bad = sph.first_bad_particle();
+    if (structure) {
+      std::string what = structure->health();
+      for (std::size_t q = 0; q < su.size() && what.empty(); ++q)
+        if (!std::isfinite(su[q]) || !std::isfinite(sv[q]) || std::fabs(su[q]) > scene.run.displacement_limit)
+          what = structure->dof_name(q) + " has displacement " + std::to_string(su[q]) + " m (limit " +
+                 std::to_string(scene.run.displacement_limit) + " m, [run] displacement_limit)";
+      if (!what.empty()) {
+        summary.status = "unstable";
+        summary.message = "run became unstable at step " + std::to_string(step) + ", t = " + std::to_string(t) +
+                          " s: structure: " + what + "; state at this step written";
+        snapshot(step, t);
+        break;
+      }
+    }
     if (bad < P.fluid) {
       summary.status = "unstable";
       summary.message = "run became unstable at step " + std::to_string(step) + ", t = " + std::to_string(t) +
                         " s: " + sph.describe(bad) + "; state at this step written";
       // SPH has no cheap copy of the previous state; the snapshot is the first bad one, with
       // the particle named, and every earlier snapshot stays valid.
-      if (snapshots) snapshots->write(step, t, sph.mesh_fields());
+      snapshot(step, t);
       break;
     }
 
@@ -155,19 +318,32 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     const double power = sph.viscous_power();
     dissipated += 0.5 * dt * (power_before + power);
     power_before = power;
+    if (budget) {
+      const SphEnergy E = sph.energy(false);
+      work.viscous += 0.5 * dt * (power_before_e.viscous_power + E.viscous_power);
+      work.artificial += 0.5 * dt * (power_before_e.artificial_power + E.artificial_power);
+      work.diffusion += 0.5 * dt * (power_before_e.diffusion_power + E.diffusion_power);
+      work.boundary += 0.5 * dt * (power_before_e.boundary_power + E.boundary_power);
+      work.dashpot += 0.5 * dt * (power_before_e.dashpot_power + E.dashpot_power);
+      power_before_e = E;
+    }
     const bool final_step = t >= end;
     if (series_dt <= 0.0 || t >= static_cast<double>(next_series) * series_dt * (1.0 - 1e-12) || final_step) {
       row(t, dt, sph.diagnostics());  // the full diagnostics only when a row is written
       if (series_dt > 0.0) next_series = static_cast<long>(std::floor(t / series_dt * (1.0 + 1e-12))) + 1;
     }
     if (snapshots && (final_step || (snap_dt > 0.0 && on_event && t < end))) {
-      snapshots->write(step, t, sph.mesh_fields());
+      snapshot(step, t);
     }
     if (on_event && snap_dt > 0.0 && t >= static_cast<double>(next_snap) * snap_dt * (1.0 - 1e-12)) ++next_snap;
     // Reordering permutes every per-particle array, rates included, so nothing is recomputed.
     if (scene.sph->reorder_interval > 0 && step % scene.sph->reorder_interval == 0) sph.reorder();
     progress.update(step, t, dt);
     dt = sph.stable_step();
+    if (structure) {
+      dt = std::min(dt, node_contact_step);  // the nodes on the contact springs
+      if (!scene.structure->fluid_subcycling) dt = std::min(dt, scene.run.dt_safety * structure_step);
+    }
   }
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
   series.commit();
@@ -183,6 +359,10 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   }
   StateHash hash;
   hash.add(state);
+  if (structure) {
+    hash.add(su);
+    hash.add(sv);
+  }
   const std::int64_t step64 = step;
   hash.add(std::span<const std::int64_t>(&step64, 1));
 
@@ -195,14 +375,17 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   summary.out_dir = options.out_dir;
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (!unstable) progress.finish(step, summary.time);
-  finish_run(scene, "sph", snapshots != nullptr, loop_s,
-             {{"fluid_particles", P.fluid},
+  nlohmann::json fields = {{"fluid_particles", P.fluid},
               {"wall_particles", P.wall},
               {"smoothing_length", sph.smoothing_length()},
               {"neighbour_pairs", sph.pair_evaluations()},
               {"fluid_particle_steps_per_s", loop_s > 0 ? static_cast<double>(P.fluid) * step / loop_s : 0.0},
-              {"viscous_dissipation", dissipated}},
-             options, summary);
+              {"viscous_dissipation", dissipated}};
+  if (structure) {
+    fields["structure"] = structure_record(*structure);
+    fields["structure_stable_step"] = structure_step;
+  }
+  finish_run(scene, structure ? "sph+structure" : "sph", snapshots != nullptr, loop_s, fields, options, summary);
   return summary;
 }
 

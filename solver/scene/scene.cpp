@@ -137,6 +137,12 @@ const SectionBinding<SphParams>& sph_binding() {
               "alpha of Monaghan's artificial viscosity; 0 switches it off")
         .real("density_diffusion", &SphParams::density_diffusion, "1", Range::closed(0.0, 1.0), 0.0,
               "delta of the delta-SPH density diffusion (Molteni & Colagrossi 2009); 0 switches it off")
+        .choice("density_diffusion_form", &SphParams::density_diffusion_form, {"fourtakas", "molteni"},
+                std::string("fourtakas"),
+                "fourtakas: diffuse only the departure from the hydrostatic density of the body force (Fourtakas et "
+                "al. 2019, one of DualSPHysics' density diffusion terms), so a column at rest stays at rest; molteni: the plain term, which "
+                "diffuses the hydrostatic gradient itself and makes a free-surface column sink (use it when the "
+                "body force is not balanced by pressure, e.g. a periodic channel)")
         .vec3("body_acceleration", &SphParams::body_acceleration, "m/s^2", Range::any(), Real3{0.0, 0.0, -9.81},
               "gravity or any body force per unit mass")
         .integer("reorder_interval", &SphParams::reorder_interval, "1", Range::at_least(0), 25L,
@@ -296,7 +302,19 @@ const SectionBinding<StructureParams>& structure_binding() {
         .real("friction", &StructureParams::friction, "1", Range::closed(0.0, 2.0), 0.6,
               "Coulomb friction coefficient between blocks")
         .real("restitution", &StructureParams::restitution, "1", Range::left_open(0.0, 1.0), 0.5,
-              "normal coefficient of restitution of block impacts (Walton-Braun unloading; 1: elastic)");
+              "normal coefficient of restitution of block impacts (Walton-Braun unloading; 1: elastic)")
+        .real("fluid_friction", &StructureParams::fluid_friction, "1", Range::closed(0.0, 2.0), 0.0,
+              "with [sph]: Coulomb friction coefficient between the flow's particles and the blocks' faces (Eq. 9)")
+        .real("fluid_contact_stiffness", &StructureParams::fluid_contact_stiffness, "N/m", Range::non_negative(), 0.0,
+              "with [sph]: penalty stiffness k_p of the particles on the blocks' faces (Eq. 8); 0: 100 rho0 c0^2 dp, "
+              "as for [[surface]]")
+        .real("fluid_contact_damping", &StructureParams::fluid_contact_damping, "1", Range::closed(0.0, 1.0), 0.0,
+              "with [sph]: normal dashpot ratio of that contact (not in the paper)")
+        .boolean("fluid_subcycling", &StructureParams::fluid_subcycling, false,
+                 "with [sph]: advance the blocks by substeps of their own stable step inside each step of the flow "
+                 "(impulse multiple time stepping, r-RESPA); faster when the blocks' step is much the smaller, but "
+                 "the impulse scheme can resonate with the blocks' fastest modes and pump energy into them; false: "
+                 "one step for both, the smaller");
     return b;
   }();
   return binding;

@@ -77,6 +77,7 @@ struct SphParams {
   double viscous_factor = 0.0;
   double artificial_viscosity = 0.0;
   double density_diffusion = 0.0;
+  std::string density_diffusion_form = "fourtakas";  // or "molteni"
   Real3 body_acceleration{};
   long reorder_interval = 0;
   double density_min_ratio = 0.0;
@@ -124,6 +125,10 @@ struct StructureParams {
   double contact_stiffness = 0.0;
   double friction = 0.6;
   double restitution = 0.5;
+  double fluid_friction = 0.0;          // Coulomb mu between the flow and the blocks [1]
+  double fluid_contact_stiffness = 0.0; // k_p [N/m]; 0: as the rigid surfaces
+  double fluid_contact_damping = 0.0;   // normal dashpot ratio zeta [1]
+  bool fluid_subcycling = false;        // blocks by substeps within the flow's step
 };
 
 // [cohesive]: the interfaces between blocks (Eq. 22-27).

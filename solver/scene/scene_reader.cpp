@@ -330,14 +330,15 @@ void check_sph(const Scene& s) {
 // Pass 3: combinations that can be seen to be impossible before any step.
 void check_combinations(const Scene& s, SceneUse use) {
   if (use == SceneUse::run) {
-    const int systems = (s.spring_mass ? 1 : 0) + (s.bar ? 1 : 0) + (s.sph ? 1 : 0) + (s.structure ? 1 : 0);
+    // [sph] with [structure] is the coupled model (the flow strikes the blocks): one system.
+    const int systems = (s.spring_mass ? 1 : 0) + (s.bar ? 1 : 0) + (s.sph || s.structure ? 1 : 0);
     SPHFDEM_REQUIRE(input, systems > 0,
                     s.file.string() << ":1: nothing to simulate: a scene needs a [spring_mass], a [bar], an [sph] "
                                        "or a [structure] section");
     SPHFDEM_REQUIRE(input, systems == 1,
                     s.where(s.sph ? "sph" : s.structure ? "structure" : "bar")
-                        << "[spring_mass], [bar], [sph] and [structure] are exclusive in one scene for now (coupling "
-                           "comes later); split it into separate scenes");
+                        << "[spring_mass], [bar] and [sph]/[structure] are exclusive in one scene; split it into "
+                           "separate scenes");
   }
   if (s.structure) {
     SPHFDEM_REQUIRE(input, s.cohesive.has_value(),

@@ -48,6 +48,21 @@ bool FluidEos::admissible(double rho) const {
   return true;
 }
 
+double FluidEos::stored_energy(double rho, double e) const {
+  if (depends_on_energy()) return e;
+  static constexpr double node[5] = {-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831,
+                                     0.9061798459386640};
+  static constexpr double weight[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                                       0.4786286704993665, 0.2369268850561891};
+  const double mid = 0.5 * (rho + rho0_), half = 0.5 * (rho - rho0_);
+  double sum = 0.0;
+  for (int k = 0; k < 5; ++k) {
+    const double r = mid + half * node[k];
+    sum += weight[k] * pressure(r, 0.0) / (r * r);
+  }
+  return half * sum;
+}
+
 bool FluidEos::depends_on_energy() const {
   if (const auto* u = std::get_if<UsUpEos>(&model_)) return u->depends_on_energy();
   return false;

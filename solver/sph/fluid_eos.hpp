@@ -17,6 +17,9 @@ class FluidEos {
   double density_from_pressure(double p) const;  // at e = 0, for wall particles
   bool admissible(double rho) const;
   bool depends_on_energy() const;
+  // Specific energy stored by compression [J/kg]: int_rho0^rho p / rho'^2 drho' for a
+  // barotropic EOS (5-point Gauss-Legendre), e itself for an energy-dependent one.
+  double stored_energy(double rho, double e) const;
   double reference_density() const { return rho0_; }
   double reference_sound_speed() const { return c0_; }
 

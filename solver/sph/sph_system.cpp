@@ -136,6 +136,47 @@ SphSystem::SphSystem(const Scene& scene)
   }
 }
 
+void SphSystem::attach_structure(const std::string& name, std::vector<std::array<int, 3>> faces,
+                                 std::size_t nodes, double friction, double stiffness, double damping) {
+  const double dp = params_.dp, rho0 = eos_.reference_density(), c0 = eos_.reference_sound_speed();
+  if (!contact_)
+    contact_ = std::make_unique<ParticleSurfaceContact>(std::vector<ContactSurface>{},
+                                                        params_.contact_thickness_ratio * dp);
+  ContactSurface c;
+  c.name = name;
+  c.friction = friction;
+  c.damping = damping;
+  c.stiffness = stiffness > 0.0 ? stiffness : 100.0 * rho0 * c0 * c0 * dp;  // the rule of the rigid surfaces
+  contact_->add_deformable(std::move(c), std::move(faces), nodes);
+}
+
+SphEnergy SphSystem::energy(bool states) const {
+  const ParticleArrays& P = p_;
+  const std::size_t nf = P.fluid;
+  SphEnergy E;
+  if (states) {
+    std::vector<double>&ke = diag_[1], &pe = diag_[2], &u = diag_[3];
+    ke.resize(nf), pe.resize(nf), u.resize(nf);
+    for (std::size_t i = 0; i < nf; ++i) {
+      ke[i] = 0.5 * P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]);
+      pe[i] = -P.mass[i] * (body_[0] * P.x[i] + body_[1] * P.y[i] + body_[2] * P.z[i]);
+      u[i] = P.mass[i] * eos_.stored_energy(P.rho[i], P.e[i]);
+    }
+    E.kinetic = pairwise_sum(ke);
+    E.potential = pairwise_sum(pe);
+    E.internal = pairwise_sum(u);
+    if (contact_) E.contact_springs = contact_->spring_energy();
+  }
+  if (contact_) E.dashpot_power = contact_->dashpot_power();
+  if (budget_ && power_visc_.size() == nf) {
+    E.viscous_power = pairwise_sum(power_visc_);
+    E.artificial_power = energy_ ? 0.0 : pairwise_sum(power_av_);  // an energy EOS heats e with it
+    E.diffusion_power = energy_ ? 0.0 : pairwise_sum(power_delta_);
+    E.boundary_power = pairwise_sum(power_wall_);
+  }
+  return E;
+}
+
 std::size_t SphSystem::emit(double t) {
   std::size_t added = 0;
   const double rho0 = eos_.reference_density(), m = rho0 * params_.dp * params_.dp * params_.dp;
@@ -147,7 +188,11 @@ std::size_t SphSystem::emit(double t) {
     const double guide = 2.0 * h_ / inflows_[k].params().speed;
     for (; released_[k] < due; ++released_[k], ++added) {
       const double t_release = inflows_[k].release_time(released_[k], t);
-      p_.add_fluid(inflows_[k].particle(released_[k], t), rho0, m, next_id_++, t_release + guide);
+      const auto state = inflows_[k].particle(released_[k], t);
+      p_.add_fluid(state, rho0, m, next_id_++, t_release + guide);
+      if (budget_)
+        inflow_work_ += m * (0.5 * (state[3] * state[3] + state[4] * state[4] + state[5] * state[5]) -
+                             (body_[0] * state[0] + body_[1] * state[1] + body_[2] * state[2]));
     }
   }
   return added;
@@ -234,6 +279,11 @@ void SphSystem::rates(const K& kernel) {
   const double alpha = params_.artificial_viscosity;
   const double delta_term = params_.density_diffusion * h * eos_.reference_sound_speed();
   const Real3 g = body_;
+  // Fourtakas et al. 2019 (Comput. Fluids 190:346): the diffusion acts on rho_j - rho_i less its
+  // hydrostatic part, linearised: rho0 g.(x_j - x_i) / c0^2 = -k_h g.x_ij.
+  const double k_h = params_.density_diffusion_form == "fourtakas"
+                         ? eos_.reference_density() / (eos_.reference_sound_speed() * eos_.reference_sound_speed())
+                         : 0.0;
 
   // 1. Fluid pressures from the EOS. An inadmissible density gives NaN, which the run's health
   // check reports with the particle's state (exceptions must not leave a parallel region).
@@ -294,12 +344,16 @@ void SphSystem::rates(const K& kernel) {
   const bool correct = params_.kernel_correction;
   const bool viscous = rheology_.is_bingham() || material_.dynamic_viscosity > 0.0;
   const bool fused = !correct && !viscous;
+  const bool budget = budget_;
+  if (budget) {
+    for (auto* v : {&power_visc_, &power_av_, &power_delta_, &power_wall_}) v->assign(P.fluid, 0.0);
+  }
   long long pairs = 0;
 #pragma omp parallel for schedule(static) reduction(+ : pairs)
   for (long i = 0; i < (fused ? 0 : nf); ++i) {
     const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i];
     double drho = 0.0, g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
-    double b00 = 0, b01 = 0, b02 = 0, b11 = 0, b12 = 0, b22 = 0, lap = 0;
+    double b00 = 0, b01 = 0, b02 = 0, b11 = 0, b12 = 0, b22 = 0, lap = 0, ddelta = 0.0;
     long count = 0;
     grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
       if (static_cast<long>(j) == i) return;
@@ -310,7 +364,12 @@ void SphSystem::rates(const K& kernel) {
       const double cvx = wall ? P.wx[j] : P.vx[j], cvy = wall ? P.wy[j] : P.vy[j], cvz = wall ? P.wz[j] : P.vz[j];
       drho += P.mass[j] * f * ((vxi - cvx) * dx + (vyi - cvy) * dy + (vzi - cvz) * dz);
       const double vol = P.mass[j] / P.rho[j];
-      if (!wall && delta_term > 0.0) drho -= delta_term * 2.0 * (P.rho[j] - rhoi) * f * vol;
+      if (!wall && delta_term > 0.0) {
+        const double hydro = -k_h * (g[0] * dx + g[1] * dy + g[2] * dz);
+        const double dd = delta_term * 2.0 * (P.rho[j] - rhoi - hydro) * f * vol;
+        drho -= dd;
+        ddelta -= dd;
+      }
       // velocity gradient: walls carry the mirrored no-slip velocity
       const double ux = (P.vx[j] - vxi) * vol * f, uy = (P.vy[j] - vyi) * vol * f, uz = (P.vz[j] - vzi) * vol * f;
       g00 += ux * dx, g01 += ux * dy, g02 += ux * dz;
@@ -350,6 +409,7 @@ void SphSystem::rates(const K& kernel) {
     // uniform lattice, which sets the speed of sound waves (about 2% slow without it at h = 1.3 dp).
     P.gradient_scale[i] = full ? 3.0 / trace_b : 1.0;
     P.drho[i] = drho * P.gradient_scale[i];
+    if (budget) power_delta_[i] = P.mass[i] * P.p[i] / (rhoi * rhoi) * ddelta * P.gradient_scale[i];
     const double d01 = 0.5 * (g01 + g10), d02 = 0.5 * (g02 + g20), d12 = 0.5 * (g12 + g21);
     const double dd = g00 * g00 + g11 * g11 + g22 * g22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12);
     P.shear_rate[i] = std::sqrt(2.0 * dd);
@@ -382,6 +442,7 @@ void SphSystem::rates(const K& kernel) {
     const double pi_term = P.p[i] / (rhoi * rhoi), ci = sound[i], li = P.laplacian_scale[i];
     const double gi = P.gradient_scale[i];
     double axi = 0.0, ayi = 0.0, azi = 0.0, dei = 0.0, drho = 0.0;
+    double visc_power = 0.0, av_power = 0.0, wall_power = 0.0, ddelta = 0.0;  // energy budget only
     long count = 0;
     // always_inline: the pair body is large, and a call per pair costs a fifth of the step.
     grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
@@ -394,21 +455,36 @@ void SphSystem::rates(const K& kernel) {
         ++count;
         const double cvx = wall ? P.wx[j] : P.vx[j], cvy = wall ? P.wy[j] : P.vy[j], cvz = wall ? P.wz[j] : P.vz[j];
         drho += mj * f * ((vxi - cvx) * dx + (vyi - cvy) * dy + (vzi - cvz) * dz);
-        if (!wall && delta_term > 0.0) drho -= delta_term * 2.0 * (rhoj - rhoi) * f * mj / rhoj;
+        if (!wall && delta_term > 0.0) {
+          const double hydro = -k_h * (g[0] * dx + g[1] * dy + g[2] * dz);
+          const double dd = delta_term * 2.0 * (rhoj - rhoi - hydro) * f * mj / rhoj;
+          drho -= dd;
+          ddelta -= dd;
+        }
       }
       const double vx = vxi - P.vx[j], vy = vyi - P.vy[j], vz = vzi - P.vz[j];
       const double vdotr = vx * dx + vy * dy + vz * dz;
       double pij = pi_term + prho2[j];
+      double av = 0.0;
       if (alpha > 0.0 && vdotr < 0.0) {
         const double muij = h * vdotr / (r2 + eta2);
         const double cbar = 0.5 * (ci + (wall ? ci : sound[j]));
-        pij += -alpha * cbar * muij / (0.5 * (rhoi + rhoj));
+        av = -alpha * cbar * muij / (0.5 * (rhoi + rhoj));
+        pij += av;
       }
       const double gscale = 0.5 * (gi + (wall ? gi : P.gradient_scale[j]));  // symmetric: momentum kept
       const double pf = -mj * pij * f * gscale;
       axi += pf * dx;
       ayi += pf * dy;
       azi += pf * dz;
+      if (budget) {
+        // v_i . (this pair's terms); the wall pair's pressure work with its continuity share:
+        // -m_j F g (p_w/rho_w^2 v_i.x_ij + p_i/rho_i^2 w_j.x_ij) (walls are not in the energy).
+        av_power += -mj * av * f * gscale * (vxi * dx + vyi * dy + vzi * dz);
+        if (wall)
+          wall_power += -mj * f * gscale *
+                        (prho2[j] * (vxi * dx + vyi * dy + vzi * dz) + pi_term * (P.wx[j] * dx + P.wy[j] * dy + P.wz[j] * dz));
+      }
       if (viscous) {
         const double muj = wall ? mui : P.mu[j];
         const double scale = 0.5 * (li + (wall ? li : P.laplacian_scale[j]));  // symmetric: momentum kept
@@ -416,6 +492,7 @@ void SphSystem::rates(const K& kernel) {
         axi += vf * vx;
         ayi += vf * vy;
         azi += vf * vz;
+        if (budget) visc_power += vf * (vxi * vx + vyi * vy + vzi * vz);
       }
       if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
     });
@@ -424,6 +501,13 @@ void SphSystem::rates(const K& kernel) {
     P.az[i] = azi + g[2];
     P.de[i] = dei;
     if (fused) P.drho[i] = drho;
+    if (budget) {
+      const double m = P.mass[i];
+      power_visc_[i] = m * visc_power;
+      power_av_[i] = m * av_power;
+      power_wall_[i] = m * wall_power;
+      if (fused) power_delta_[i] = m * pi_term * ddelta;
+    }
     pairs += count;
   }
   pairs_ += pairs;
@@ -469,9 +553,16 @@ void SphSystem::kick(double dt, double t) {
   const long nf = static_cast<long>(P.fluid);
   const bool energy = energy_;
   const bool guided = !inflows_.empty();
+  const bool tally = guided && budget_;
+  if (tally) guide_work_.assign(static_cast<std::size_t>(nf), 0.0);
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < nf; ++i) {
     if (guided && t < P.guided_until[i]) {
+      if (tally) {  // what holding the release velocity adds against the forces' kick
+        const double fx = P.vx[i] + dt * P.ax[i], fy = P.vy[i] + dt * P.ay[i], fz = P.vz[i] + dt * P.az[i];
+        guide_work_[i] = 0.5 * P.mass[i] *
+                         (P.wx[i] * P.wx[i] + P.wy[i] * P.wy[i] + P.wz[i] * P.wz[i] - fx * fx - fy * fy - fz * fz);
+      }
       P.vx[i] = P.wx[i], P.vy[i] = P.wy[i], P.vz[i] = P.wz[i];
     } else {
       P.vx[i] += dt * P.ax[i];
@@ -481,6 +572,7 @@ void SphSystem::kick(double dt, double t) {
     P.rho[i] += dt * P.drho[i];
     if (energy) P.e[i] += dt * P.de[i];
   }
+  if (tally) inflow_work_ += pairwise_sum(guide_work_);
   if (contact_)
     contact_->friction(P.fluid, dt, P.mass.data(), P.vx.data(), P.vy.data(), P.vz.data(),
                        guided ? P.guided_until.data() : nullptr, t);

@@ -60,6 +60,20 @@ struct SphDiagnostics {
   double mean_vx = 0.0;          // [m/s], fluid mass-weighted
 };
 
+// The flow's share of an energy budget at the last rates. State terms [J]; powers [W], each the
+// rate at which its term changes the mechanical energy (negative: taken out of it).
+struct SphEnergy {
+  double kinetic = 0.0;
+  double potential = 0.0;        // -sum m g.x, g the body force
+  double internal = 0.0;         // sum m u(rho), u = int p/rho^2 drho (barotropic), or sum m e
+  double contact_springs = 0.0;  // sum k_p d^2 / 2 of the surface contacts
+  double viscous_power = 0.0;    // sum m v.a of the laminar viscous term (walls included)
+  double artificial_power = 0.0; // sum m v.a of Monaghan's term (into e with an energy EOS)
+  double diffusion_power = 0.0;  // sum m p/rho^2 drho of the density diffusion (barotropic)
+  double boundary_power = 0.0;   // pressure work of the wall particles on the fluid
+  double dashpot_power = 0.0;    // taken by the contact dashpots (>= 0)
+};
+
 class SphSystem {
  public:
   explicit SphSystem(const Scene& scene);
@@ -92,8 +106,22 @@ class SphSystem {
   double rest_density() const { return eos_.reference_density(); }
   bool energy_equation() const { return energy_; }
   long long pair_evaluations() const { return pairs_; }
-  // Contact with rigid surfaces ([[surface]]), or null when the scene has none.
+  // Contact with rigid surfaces ([[surface]]) and a structure's faces, or null when the scene
+  // has neither.
   const ParticleSurfaceContact* surface_contact() const { return contact_.get(); }
+  ParticleSurfaceContact* surface_contact() { return contact_.get(); }
+  // Makes a structure's free faces (node triplets of `nodes` nodes) a contact surface; k_p = 0
+  // takes the rule of the rigid surfaces, 100 rho0 c0^2 dp. Call before the first rates.
+  void attach_structure(const std::string& name, std::vector<std::array<int, 3>> faces, std::size_t nodes,
+                        double friction, double stiffness, double damping);
+  // Turns on the per-particle powers of the energy budget (off by default: they cost a little
+  // in every pair).
+  void track_energy(bool on) { budget_ = on; }
+  // The budget's terms at the last rates; states = false gives the powers only (cheap, per step).
+  SphEnergy energy(bool states = true) const;
+  // Work the inflows put into the flow: the energy of every particle at its release, and the
+  // work of holding guided particles at their release velocity [J] (with track_energy).
+  double inflow_work() const { return inflow_work_; }
 
  private:
   template <class K> void rates(const K& kernel);
@@ -121,6 +149,10 @@ class SphSystem {
   std::int64_t next_id_ = 0;
   double max_mu_ = 0.0;
   std::unique_ptr<ParticleSurfaceContact> contact_;
+  bool budget_ = false;
+  double inflow_work_ = 0.0;
+  std::vector<double> guide_work_;
+  std::vector<double> power_visc_, power_av_, power_delta_, power_wall_;
 };
 
 }  // namespace sphfdem

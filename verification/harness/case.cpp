@@ -11,6 +11,7 @@ CaseResult run_cohesive_single_element(const CaseContext&);
 CaseResult run_fdem_patch(const CaseContext&);
 CaseResult run_block_impact(const CaseContext&);
 CaseResult run_fdem_dam(const CaseContext&);
+CaseResult run_hydrostatic_wall(const CaseContext&);
 
 const std::vector<CaseInfo>& all_cases() {
   static const std::vector<CaseInfo> cases = {
@@ -27,6 +28,8 @@ const std::vector<CaseInfo>& all_cases() {
        &run_block_impact, false},
       {"fdem_dam", "the paper's 150 x 20 x 4 m check dam of Voronoi blocks under its own weight", &run_fdem_dam,
        false},
+      {"hydrostatic_wall", "water at rest against a wall of tetrahedra: SPH-FDEM contact force and energy budget",
+       &run_hydrostatic_wall, false},
   };
   return cases;
 }
