@@ -139,10 +139,10 @@ const SectionBinding<SphParams>& sph_binding() {
               "delta of the delta-SPH density diffusion (Molteni & Colagrossi 2009); 0 switches it off")
         .choice("density_diffusion_form", &SphParams::density_diffusion_form, {"fourtakas", "molteni"},
                 std::string("fourtakas"),
-                "fourtakas: diffuse only the departure from the hydrostatic density of the body force (Fourtakas et "
-                "al. 2019, one of DualSPHysics' density diffusion terms), so a column at rest stays at rest; molteni: the plain term, which "
-                "diffuses the hydrostatic gradient itself and makes a free-surface column sink (use it when the "
-                "body force is not balanced by pressure, e.g. a periodic channel)")
+                "fourtakas: diffuse only the departure from the hydrostatic density of the body force (Fourtakas "
+                "et al. 2019, one of DualSPHysics' density diffusion terms), so a column at rest stays at rest; "
+                "molteni: the plain term, which diffuses the hydrostatic gradient itself and makes a free-surface "
+                "column sink (use it when the body force is not balanced by pressure, e.g. a periodic channel)")
         .vec3("body_acceleration", &SphParams::body_acceleration, "m/s^2", Range::any(), Real3{0.0, 0.0, -9.81},
               "gravity or any body force per unit mass")
         .integer("reorder_interval", &SphParams::reorder_interval, "1", Range::at_least(0), 25L,
