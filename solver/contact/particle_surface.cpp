@@ -242,7 +242,8 @@ double ParticleSurfaceContact::add_node_reactions(double* f, const double* inver
 }
 
 double ParticleSurfaceContact::spring_energy() const {
-  std::vector<double> e(records_.size(), 0.0);
+  std::vector<double>& e = scratch_;  // reused: the budget asks every step
+  e.assign(records_.size(), 0.0);
   for (std::size_t i = 0; i < records_.size(); ++i) {
     const Record& r = records_[i];
     for (int k = 0; k < r.count; ++k) e[i] += 0.5 * surfaces_[r.surface[k]].stiffness * r.depth[k] * r.depth[k];
@@ -251,7 +252,8 @@ double ParticleSurfaceContact::spring_energy() const {
 }
 
 double ParticleSurfaceContact::dashpot_power() const {
-  std::vector<double> e(records_.size(), 0.0);
+  std::vector<double>& e = scratch_;
+  e.resize(records_.size());
   for (std::size_t i = 0; i < records_.size(); ++i) e[i] = records_[i].dashpot_power;
   return pairwise_sum(e);
 }

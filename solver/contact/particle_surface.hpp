@@ -122,6 +122,7 @@ class ParticleSurfaceContact {
   std::vector<Triangle> moving_;
   BoxBins moving_bins_;
   std::vector<double> node_velocity_, node_stiffness_;
+  mutable std::vector<double> scratch_;  // per-particle terms of the energy sums
 };
 
 }  // namespace sphfdem

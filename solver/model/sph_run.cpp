@@ -158,8 +158,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
             structure->damage_statistics().fracture_energy};
   };
   // Terms of the budget that change the mechanical energy, in the order of the columns.
-  auto budget_terms = [&](const SphEnergy& E) {
-    const auto se = structure_energies();
+  auto budget_terms = [&](const SphEnergy& E, const std::array<double, 4>& se) {
     const double friction = sph.surface_contact() ? sph.surface_contact()->frictional_work() : 0.0;
     return std::vector<double>{E.kinetic, E.potential, E.internal, E.contact_springs, se[0], se[1], se[2], se[3],
                                -work.viscous, -work.artificial, -work.diffusion, -work.boundary, work.dashpot,
@@ -181,14 +180,15 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
       values.push_back(static_cast<double>(contact->contacts()));
       values.push_back(contact->frictional_work());
     }
+    // The blocks' energies loop over every element: once per row.
+    const std::array<double, 4> se = structure ? structure_energies() : std::array<double, 4>{0, 0, 0, 0};
     if (structure) {
-      const auto se = structure_energies();
       values.insert(values.end(), {se[0], se[1], se[2], se[3], static_cast<double>(structure->removed_interfaces()),
                                    static_cast<double>(substeps)});
     }
     if (budget) {
       const SphEnergy E = sph.energy();
-      const std::vector<double> terms = budget_terms(E);
+      const std::vector<double> terms = budget_terms(E, se);
       if (state0.empty()) state0 = terms;
       // Imbalance: the change of the mechanical energy plus everything taken out of it, less
       // the work put in. Scale: the sum of every term's change, the energy that moved.
