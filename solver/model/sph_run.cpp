@@ -15,9 +15,9 @@
 // fluid_subcycling = true takes whole substeps of the blocks inside the flow's step instead:
 // the impulse multiple-time-step scheme (r-RESPA: Tuckerman, Berne & Martyna, J. Chem. Phys.
 // 97 (1992) 1990), faster, but it resonates when the flow's step nears a period of the blocks'
-// fastest modes. Measured on the hydrostatic_wall case with 11 substeps: the wall gained about
-// 0.6 J of kinetic, strain and fracture energy in 1 s (and a first version that held the
-// reactions of the step's start over the substeps did the same).
+// fastest modes. Measured on the hydrostatic_wall scene with a 1 GPa wall and 11 substeps: the
+// wall gained about 0.6 J of kinetic, strain and fracture energy in 1 s (a first version that
+// held the reactions of the step's start over the substeps gained 2.2 J).
 #include "model/sph_run.hpp"
 
 #include <chrono>

@@ -17,6 +17,7 @@
 #include "fdem/lumped_bar.hpp"
 #include "geometry/voronoi_blocks.hpp"
 #include "harness/case.hpp"
+#include "harness/case_tools.hpp"
 #include "io/csv_series.hpp"
 #include "io/json_file.hpp"
 #include "model/model.hpp"
@@ -393,10 +394,7 @@ CaseResult run_central_difference_stability(const CaseContext& ctx) {
 
   // 4. The bar through the whole run pipeline (HDF5/XDMF snapshots, series, run.json) at 0.98
   // of its measured critical step; its series is the regression reference.
-  RunOptions opts;
-  opts.quiet = ctx.quiet;
-  opts.threads = ctx.threads;
-  opts.out_dir = ctx.report_dir / "bar_run_0.98";
+  RunOptions opts = case_run_options(ctx, ctx.report_dir / "bar_run_0.98");
   opts.dt_override = 0.98 * s2.measured;
   const RunSummary run = run_scene(bar_scene, opts);
   std::filesystem::copy_file(opts.out_dir / "series.csv", ctx.report_dir / "regression" / "bar_series.csv",

@@ -24,10 +24,8 @@ CaseResult run_fdem_dam(const CaseContext& ctx) {
   CaseResult r;
   r.description = "the paper's 150 x 20 x 4 m check dam of Voronoi blocks under its own weight";
   const Scene scene = read_scene(ctx.case_dir / "dam_gravity.toml");
-  RunOptions o;
-  o.quiet = ctx.quiet;
-  o.threads = ctx.threads;
-  o.out_dir = ctx.report_dir / "runs" / "dam";  // 16 MB of snapshots: not kept in git (.gitignore)
+  // 16 MB of snapshots: not kept in git (.gitignore)
+  const RunOptions o = case_run_options(ctx, ctx.report_dir / "runs" / "dam");
   const RunSummary run = run_scene(scene, o);
   const auto& st = run.record["structure"];
   const double box = st["box_volume"].get<double>(), volume = st["mesh_volume"].get<double>();

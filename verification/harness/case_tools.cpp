@@ -8,6 +8,14 @@
 
 namespace sphfdem::verification {
 
+RunOptions case_run_options(const CaseContext& ctx, const std::filesystem::path& out_dir) {
+  RunOptions o;
+  o.quiet = ctx.quiet;
+  o.threads = ctx.threads;
+  o.out_dir = out_dir;
+  return o;
+}
+
 std::string toml_number(double v) {
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", v);

@@ -1,11 +1,17 @@
 #pragma once
-// Small tools the checks share: TOML literals for scene overrides, and a run's snapshots.
+// Small tools the checks share: run options from the case's context, TOML literals for scene
+// overrides, and a run's snapshots.
 #include <filesystem>
 #include <map>
 #include <string>
 
+#include "harness/case.hpp"
+#include "model/model.hpp"
+
 namespace sphfdem::verification {
 
+// Options of a run a case makes: the case's quietness and thread count, outputs in out_dir.
+RunOptions case_run_options(const CaseContext& ctx, const std::filesystem::path& out_dir);
 // A number as a TOML literal with every digit, so an override reproduces the value exactly.
 std::string toml_number(double v);
 // Three numbers as a TOML array.

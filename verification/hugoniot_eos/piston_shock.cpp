@@ -65,10 +65,7 @@ void add_piston_shock(const CaseContext& ctx, CaseResult& r) {
   const double rho0 = m.reference_density, us = m.sound_speed + m.us_up_slope * up;
   const double rho1 = rho0 * us / (us - up), p1 = rho0 * us * up;
 
-  RunOptions o;
-  o.quiet = ctx.quiet;
-  o.threads = ctx.threads;
-  o.out_dir = ctx.report_dir / "runs" / "piston";
+  const RunOptions o = case_run_options(ctx, ctx.report_dir / "runs" / "piston");
   const RunSummary run = run_scene(scene, o);
 
   const auto snaps = snapshots_by_time(o.out_dir);

@@ -21,10 +21,7 @@ CaseResult run_hydrostatic_wall(const CaseContext& ctx) {
   CaseResult r;
   r.description = "water at rest against a wall of tetrahedra: force rho g H^2 W / 2 and the energy budget";
   const Scene scene = read_scene(ctx.case_dir / "wall.toml");
-  RunOptions o;
-  o.quiet = ctx.quiet;
-  o.threads = ctx.threads;
-  o.out_dir = ctx.report_dir / "runs" / "wall";
+  const RunOptions o = case_run_options(ctx, ctx.report_dir / "runs" / "wall");
   const RunSummary run = run_scene(scene, o);
 
   // The reference from the scene itself: the fluid box's depth H and width W (periodic axis).

@@ -139,10 +139,7 @@ Study run_study(const std::string& label, const std::filesystem::path& scene_fil
   Study s;
   for (int rows : rows_per_resolution) {
     const Scene scene = read_scene(scene_file, SceneUse::run, resolution(half_width, rows));
-    RunOptions o;
-    o.quiet = cctx.quiet;
-    o.threads = cctx.threads;
-    o.out_dir = cctx.report_dir / "runs" / (label + "_" + std::to_string(rows));
+    const RunOptions o = case_run_options(cctx, cctx.report_dir / "runs" / (label + "_" + std::to_string(rows)));
     const RunSummary run = run_scene(scene, o);
     const auto snaps = snapshots_by_time(o.out_dir);
     Profile p = read_profile(snaps.rbegin()->second, half_width, rows);
