@@ -25,6 +25,7 @@ add_library(sphfdem_solver
   sph/rheology.cpp
   sph/neighbour_grid.cpp
   sph/inflow.cpp
+  sph/laplacian_correction.cpp
   sph/sph_system.cpp
   fdem/spring_mass.cpp
   fdem/lumped_bar.cpp

@@ -1,5 +1,6 @@
 // SPH building blocks: kernels (partition of unity, gradient consistency), the neighbour grid
-// against brute force (periodic wrap included), Tait EOS, rheology at its branch points.
+// against brute force (periodic wrap included), Tait EOS, rheology at its branch points, the
+// tensor renormalisation of the viscous Laplacian on sheared and disordered neighbourhoods.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include "core/random.hpp"
 #include "sph/eos_tait.hpp"
 #include "sph/kernel.hpp"
+#include "sph/laplacian_correction.hpp"
 #include "sph/neighbour_grid.hpp"
 #include "sph/rheology.hpp"
 
@@ -189,6 +191,137 @@ TEST(Rheology, FrictionAngleMakesTheYieldStressGrowWithPressure) {
   m.friction_angle = 0.0;
   const Rheology plain(m);
   EXPECT_EQ(plain.viscosity(123.0, 5000.0), plain.viscosity(123.0));
+}
+
+// --- Laplacian tensor correction ------------------------------------------------------------
+
+// A neighbourhood of particle i at the origin: separations x_ij = x_i - x_j and weights
+// w_ij = -V F / (r^2 + eta^2) of the Wendland C2 kernel, as the SPH pass gathers them.
+struct Neighbourhood {
+  std::vector<std::array<double, 3>> x;
+  std::vector<double> w;
+};
+
+Neighbourhood lattice_neighbourhood(double dp, double h, double shear, double jitter, std::uint64_t seed) {
+  const WendlandC2Kernel k(h);
+  Random rng(seed);
+  Neighbourhood nb;
+  const int n = static_cast<int>(std::ceil(k.support() / dp)) + 2;
+  for (int a = -n; a <= n; ++a)
+    for (int b = -n; b <= n; ++b)
+      for (int c = -n; c <= n; ++c) {
+        if (a == 0 && b == 0 && c == 0) continue;
+        // rows of constant y slid along x by shear * y, as in a channel flow after a time
+        const double y = b * dp + jitter * dp * rng.uniform(-1.0, 1.0);
+        const double p[3] = {a * dp + shear * y + jitter * dp * rng.uniform(-1.0, 1.0), y,
+                             c * dp + jitter * dp * rng.uniform(-1.0, 1.0)};
+        const double d[3] = {-p[0], -p[1], -p[2]};
+        const double r2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+        if (r2 >= k.support() * k.support()) continue;
+        nb.x.push_back({d[0], d[1], d[2]});
+        nb.w.push_back(-dp * dp * dp * k.grad_factor(std::sqrt(r2)) / (r2 + 0.01 * h * h));
+      }
+  return nb;
+}
+
+LaplacianMoments moments_of(const Neighbourhood& nb) {
+  LaplacianMoments m;
+  for (std::size_t j = 0; j < nb.x.size(); ++j) m.add(nb.w[j], nb.x[j][0], nb.x[j][1], nb.x[j][2]);
+  return m;
+}
+
+// Morris' term with weight q(x) = r^2 (scaled) or x^T A x, on f(x) = 1/2 x^T H x + g.x: the
+// value at i estimates tr H. The 2 is that of (mu_i + mu_j) = 2 mu in the momentum equation.
+template <class Q>
+double morris_laplacian(const Neighbourhood& nb, const double H[3][3], const double g[3], Q&& q) {
+  double sum = 0.0;
+  for (std::size_t j = 0; j < nb.x.size(); ++j) {
+    const auto& d = nb.x[j];
+    const double xj[3] = {-d[0], -d[1], -d[2]};  // x_j - x_i
+    double fj = 0.0;
+    for (int a = 0; a < 3; ++a) {
+      fj += g[a] * xj[a];
+      for (int b = 0; b < 3; ++b) fj += 0.5 * H[a][b] * xj[a] * xj[b];
+    }
+    sum += 2.0 * nb.w[j] * q(d[0], d[1], d[2]) * fj;  // f_j - f_i with f_i = 0
+  }
+  return sum;
+}
+
+void random_quadratic(Random& rng, double H[3][3], double g[3]) {
+  for (int a = 0; a < 3; ++a) {
+    g[a] = rng.uniform(-1.0, 1.0);
+    for (int b = 0; b <= a; ++b) H[a][b] = H[b][a] = rng.uniform(-1.0, 1.0);
+  }
+}
+
+TEST(LaplacianCorrection, IsTheScalarRenormalisationOnACubicLattice) {
+  const double dp = 0.01, h = 1.3 * dp;
+  const LaplacianMoments m = moments_of(lattice_neighbourhood(dp, h, 0.0, 0.0, 1));
+  double a[6];
+  ASSERT_TRUE(laplacian_correction_tensor(m, a));
+  const double scalar = 3.0 / m.trace();
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], scalar, 1e-10 * scalar);
+  for (int k = 3; k < 6; ++k) EXPECT_NEAR(a[k], 0.0, 1e-10 * scalar);
+}
+
+// A lattice whose rows have slid past each other (point-symmetric, so the first moment
+// vanishes): the scalar renormalisation misses the Laplacian of u(y) by a fixed fraction that
+// no refinement removes; the tensor is exact for every quadratic field.
+TEST(LaplacianCorrection, ExactForQuadraticsOnASlidLatticeWhereTheScalarIsNot) {
+  Random rng(7);
+  for (double dp : {0.01, 0.001}) {
+    const double h = 1.3 * dp;
+    const Neighbourhood nb = lattice_neighbourhood(dp, h, 0.3, 0.0, 2);
+    const LaplacianMoments m = moments_of(nb);
+    double a[6];
+    ASSERT_TRUE(laplacian_correction_tensor(m, a));
+    const double scalar = 3.0 / m.trace();
+    const double Hyy[3][3] = {{0, 0, 0}, {0, 1, 0}, {0, 0, 0}}, zero[3] = {0, 0, 0};
+    const double with_scalar =
+        morris_laplacian(nb, Hyy, zero, [&](double x, double y, double z) { return scalar * (x * x + y * y + z * z); });
+    EXPECT_GT(std::abs(with_scalar - 1.0), 1e-3) << "the slid lattice should defeat the scalar form, dp = " << dp;
+    for (int trial = 0; trial < 5; ++trial) {
+      double H[3][3], g[3];
+      random_quadratic(rng, H, g);
+      const double exact = H[0][0] + H[1][1] + H[2][2];
+      const double with_tensor =
+          morris_laplacian(nb, H, g, [&](double x, double y, double z) { return quadratic_form(a, x, y, z); });
+      EXPECT_NEAR(with_tensor, exact, 1e-9 * (1.0 + std::abs(exact))) << "dp = " << dp << ", trial " << trial;
+    }
+  }
+}
+
+// Disordered particles: the first moment no longer vanishes, but on a pure quadratic form
+// (zero gradient at i) the tensor is still exact, and A stays positive definite.
+TEST(LaplacianCorrection, ExactForQuadraticFormsOnDisorderedParticles) {
+  Random rng(11);
+  const double dp = 0.02, h = 1.3 * dp;
+  for (std::uint64_t seed = 3; seed < 8; ++seed) {
+    const Neighbourhood nb = lattice_neighbourhood(dp, h, 0.0, 0.3, seed);
+    double a[6];
+    ASSERT_TRUE(laplacian_correction_tensor(moments_of(nb), a));
+    double H[3][3], g[3];
+    random_quadratic(rng, H, g);
+    const double zero[3] = {0, 0, 0};
+    const double exact = H[0][0] + H[1][1] + H[2][2];
+    EXPECT_NEAR(morris_laplacian(nb, H, zero, [&](double x, double y, double z) { return quadratic_form(a, x, y, z); }),
+                exact, 1e-9 * (1.0 + std::abs(exact)));
+    EXPECT_GT(quadratic_form(a, 1, 0, 0), 0.0);
+    EXPECT_GT(quadratic_form(a, 0, 1, 0), 0.0);
+    EXPECT_GT(quadratic_form(a, 0, 0, 1), 0.0);
+  }
+}
+
+// A neighbourhood in a plane cannot determine the out-of-plane second derivative: refused.
+TEST(LaplacianCorrection, RefusesAPlanarNeighbourhood) {
+  LaplacianMoments m;
+  for (int a = -2; a <= 2; ++a)
+    for (int b = -2; b <= 2; ++b)
+      if (a || b) m.add(1.0, 0.01 * a, 0.01 * b, 0.0);
+  double t[6] = {-1, -1, -1, -1, -1, -1};
+  EXPECT_FALSE(laplacian_correction_tensor(m, t));
+  EXPECT_EQ(t[0], -1.0);
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "sph/sph_system.hpp"
 
+#include "sph/laplacian_correction.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -411,6 +413,11 @@ void SphSystem::rates(const K& kernel) {
   const bool correct = params_.kernel_correction;
   const bool viscous = rheology_.is_bingham() || material_.dynamic_viscosity > 0.0;
   const bool fused = !correct && !viscous;
+  // The viscous term's tensor renormalisation (sph/laplacian_correction.hpp): one symmetric
+  // A per fluid particle, A = laplacian_scale I where the tensor cannot be had.
+  const bool tensor = correct && viscous;
+  if (tensor) lap_tensor_.resize(6 * static_cast<std::size_t>(nf));
+  double* lap_tensor = lap_tensor_.data();
   const bool budget = budget_;
   if (budget) {
     for (auto* v : {&power_visc_, &power_av_, &power_delta_, &power_wall_}) v->assign(P.fluid, 0.0);
@@ -421,6 +428,7 @@ void SphSystem::rates(const K& kernel) {
     const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i];
     double drho = 0.0, g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
     double b00 = 0, b01 = 0, b02 = 0, b11 = 0, b12 = 0, b22 = 0, lap = 0, ddelta = 0.0;
+    LaplacianMoments moments;
     long count = 0;
     grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
       if (static_cast<long>(j) == i) return;
@@ -446,6 +454,7 @@ void SphSystem::rates(const K& kernel) {
       b00 += vf * dx * dx, b01 += vf * dx * dy, b02 += vf * dx * dz;
       b11 += vf * dy * dy, b12 += vf * dy * dz, b22 += vf * dz * dz;
       lap += vf * r2 * r2 / (r2 + eta2);
+      if (tensor) moments.add(vf / (r2 + eta2), dx, dy, dz);
     });
     pairs += count;
     // Corrections apply only where the kernel support is nearly full (tr B >= 2.4 of 3): near a
@@ -471,6 +480,13 @@ void SphSystem::rates(const K& kernel) {
       }
     }
     P.laplacian_scale[i] = full && lap > 0.0 ? 3.0 / lap : 1.0;
+    if (tensor) {
+      double* a = lap_tensor + 6 * i;
+      if (!(full && laplacian_correction_tensor(moments, a))) {
+        a[0] = a[1] = a[2] = P.laplacian_scale[i];
+        a[3] = a[4] = a[5] = 0.0;
+      }
+    }
     // The same idea for first derivatives: tr(B) is 3 in the continuum; scaling the pressure
     // gradient and the velocity divergence by 3/tr(B) makes both exact for linear fields on a
     // uniform lattice, which sets the speed of sound waves (about 2% slow without it at h = 1.3 dp).
@@ -563,8 +579,16 @@ void SphSystem::rates(const K& kernel) {
       }
       if (viscous) {
         const double muj = wall ? mui : P.mu[j];
-        const double scale = 0.5 * (li + (wall ? li : P.laplacian_scale[j]));  // symmetric: momentum kept
-        const double vf = scale * mj * (mui + muj) * r2 * f / (rhoi * rhoj * (r2 + eta2));
+        // r^2 with its renormalisation, the pair's mean so that momentum is kept: the scalar
+        // (3 / tr M) r^2, or the tensor's x^T A x.
+        double weight;
+        if (tensor) {
+          const double qi = quadratic_form(lap_tensor + 6 * i, dx, dy, dz);
+          weight = wall ? qi : 0.5 * (qi + quadratic_form(lap_tensor + 6 * static_cast<long>(j), dx, dy, dz));
+        } else {
+          weight = 0.5 * (li + (wall ? li : P.laplacian_scale[j])) * r2;
+        }
+        const double vf = weight * mj * (mui + muj) * f / (rhoi * rhoj * (r2 + eta2));
         axi += vf * vx;
         ayi += vf * vy;
         azi += vf * vz;
@@ -611,7 +635,9 @@ void SphSystem::rates(const K& kernel) {
         const double pf = -mw * pij * f * P.gradient_scale[j];
         double ax = pf * rx, ay = pf * ry, az = pf * rz;
         if (viscous) {
-          const double vf = P.laplacian_scale[j] * mw * 2.0 * P.mu[j] * r2 * f / (P.rho[j] * rhow * (r2 + eta2));
+          const double weight =
+              tensor ? quadratic_form(lap_tensor + 6 * static_cast<long>(j), rx, ry, rz) : P.laplacian_scale[j] * r2;
+          const double vf = weight * mw * 2.0 * P.mu[j] * f / (P.rho[j] * rhow * (r2 + eta2));
           ax += vf * vx, ay += vf * vy, az += vf * vz;
         }
         fx -= P.mass[j] * ax, fy -= P.mass[j] * ay, fz -= P.mass[j] * az;

@@ -167,6 +167,7 @@ class SphSystem {
   NeighbourGrid fluid_grid_;  // fluid particles only: the walls' Adami sums look at nothing else
   std::vector<double> scratch_;
   std::vector<double> prho2_;
+  std::vector<double> lap_tensor_;  // 6 per fluid particle: the viscous term's correction tensor
   mutable std::array<std::vector<double>, 4> diag_;  // reused buffers of the diagnostics
   std::vector<std::int64_t> scratch_id_;
   long long pairs_ = 0;
