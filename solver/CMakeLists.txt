@@ -26,6 +26,7 @@ add_library(sphfdem_solver
   sph/neighbour_grid.cpp
   sph/inflow.cpp
   sph/laplacian_correction.cpp
+  sph/implicit_viscosity.cpp
   sph/sph_system.cpp
   fdem/spring_mass.cpp
   fdem/lumped_bar.cpp

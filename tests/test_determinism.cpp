@@ -42,6 +42,16 @@ TEST(Determinism, SphChannelIsBitIdenticalOnOneAndTwoThreads) {
       "detsph");
 }
 
+TEST(Determinism, ImplicitViscosityIsBitIdenticalOnOneAndTwoThreads) {
+  // The near-ideal Bingham plug channel, whose viscous term is a BiCGSTAB solve every step
+  // (sparse products row by row, fixed-order dot products). The 20-row file's matrix has about
+  // 10^5 non-zeros, above the size at which Eigen threads its sparse products.
+  expect_thread_independent(
+      read_scene(source / "verification" / "poiseuille_bingham" / "bingham_plug.toml", SceneUse::run,
+                 {"run.end_time=2e-4", "output.snapshot_interval=0", "output.snapshots=false", "sph.reorder_interval=7"}),
+      "detimplicit");
+}
+
 TEST(Determinism, DamBreakIsBitIdenticalOnOneAndTwoThreads) {
   // A short, coarse run of the CaseDambreak benchmark scene: walls, artificial viscosity and
   // density diffusion, the fused single-pass loop, reordering every 5 steps.

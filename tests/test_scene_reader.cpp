@@ -117,6 +117,11 @@ const BadCase bad_cases[] = {
     {"safety_above_one", "[run]\nend_time = 1\ndt_safety = 1.5\n", 3, "dt_safety", "out of range"},
     {"unstable_flag_without_dt", "[run]\nend_time = 1\nallow_unstable_dt = true\n[spring_mass]\nmass = 1\nstiffness = 1\n",
      3, "allow_unstable_dt", "fixed step"},
+    {"implicit_viscosity_with_reported_walls",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1000\nsound_speed = 10\n[sph]\ndp = 0.1\n"
+     "viscosity_integration = \"implicit\"\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0]\n"
+     "max = [0.5, 0.5, 0.5]\n[[wall_box]]\nmin = [0.5, 0, 0]\nmax = [1, 1, 1]\nreport_force = true\n",
+     8, "viscosity_integration", "allowed there: \"explicit\""},
     {"slope_out_of_range", "[material]\nreference_density = 1000\nsound_speed = 1480\nus_up_slope = 11\n", 4,
      "us_up_slope", "out of range"},
 };

@@ -10,6 +10,7 @@
 
 #include "core/random.hpp"
 #include "sph/eos_tait.hpp"
+#include "sph/implicit_viscosity.hpp"
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
 #include "sph/neighbour_grid.hpp"
@@ -322,6 +323,127 @@ TEST(LaplacianCorrection, RefusesAPlanarNeighbourhood) {
   double t[6] = {-1, -1, -1, -1, -1, -1};
   EXPECT_FALSE(laplacian_correction_tensor(m, t));
   EXPECT_EQ(t[0], -1.0);
+}
+
+// --- Implicit viscous step -------------------------------------------------------------------
+
+// A random coupling of nf fluid particles and nw walls: symmetric fluid pairs (equal masses),
+// each wall seen by some fluid particles, each wall mirroring a few fluid particles.
+ViscousCoupling random_coupling(std::size_t nf, std::size_t nw, Random& rng) {
+  std::vector<std::vector<std::pair<std::uint32_t, double>>> rows(nf);
+  for (std::size_t i = 0; i < nf; ++i)
+    for (std::size_t j = i + 1; j < nf; ++j)
+      if (rng.uniform() < 0.3) {
+        const double c = rng.uniform(1.0, 1e4);  // stiff: c dt >> 1 for dt = 1e-2
+        rows[i].push_back({static_cast<std::uint32_t>(j), c});
+        rows[j].push_back({static_cast<std::uint32_t>(i), c});
+      }
+  for (std::size_t w = 0; w < nw; ++w)
+    for (std::size_t i = 0; i < nf; ++i)
+      if (rng.uniform() < 0.2) rows[i].push_back({static_cast<std::uint32_t>(nf + w), rng.uniform(1.0, 1e4)});
+  ViscousCoupling c;
+  c.start.push_back(0);
+  for (auto& r : rows) {
+    for (auto& [j, v] : r) c.col.push_back(j), c.coef.push_back(v);
+    c.start.push_back(c.col.size());
+  }
+  c.wall_start.push_back(0);
+  for (std::size_t w = 0; w < nw; ++w) {
+    const std::size_t first = c.wall_col.size();
+    double sum = 0.0;
+    for (std::size_t i = 0; i < nf; ++i)
+      if (rng.uniform() < 0.25) {
+        const double s = rng.uniform(0.1, 1.0);
+        c.wall_col.push_back(static_cast<std::uint32_t>(i)), c.wall_weight.push_back(s), sum += s;
+      }
+    for (std::size_t q = first; q < c.wall_col.size(); ++q) c.wall_weight[q] /= sum;
+    c.wall_start.push_back(c.wall_col.size());
+  }
+  return c;
+}
+
+// The step's own equations, v_i/dt - sum c (v_j - v_i) - sum c (v_w - v_i) = v_old/dt with the
+// mirrored wall velocity v_w = 2 w - sum s v of the solution, hold to the solver's tolerance;
+// held particles keep their velocity.
+TEST(ImplicitViscosity, SolvesTheBackwardEulerStepWithTheWallsMirroringTheSolution) {
+  Random rng(5);
+  const std::size_t nf = 40, nw = 6, n = nf + nw;
+  const ViscousCoupling c = random_coupling(nf, nw, rng);
+  std::vector<double> vx(n), vy(n), vz(n), wx(n, 0.0), wy(n, 0.0), wz(n, 0.0);
+  for (std::size_t i = 0; i < n; ++i) vx[i] = rng.uniform(-1, 1), vy[i] = rng.uniform(-1, 1), vz[i] = rng.uniform(-1, 1);
+  for (std::size_t w = nf; w < n; ++w) wx[w] = rng.uniform(-1, 1);
+  std::vector<char> held(nf, 0);
+  held[3] = held[17] = 1;
+  const std::vector<double> old_x = vx, old_y = vy, old_z = vz;
+  double* const v[3] = {vx.data(), vy.data(), vz.data()};
+  const double* const w[3] = {wx.data(), wy.data(), wz.data()};
+  const double dt = 1e-2;
+  const ImplicitViscosityStats st = solve_implicit_viscosity(c, nf, dt, held, v, w, 1e-12, 1000);
+  ASSERT_TRUE(st.converged) << st.error;
+  const std::vector<double>* now[3] = {&vx, &vy, &vz};
+  const std::vector<double>* old[3] = {&old_x, &old_y, &old_z};
+  const std::vector<double>* wall[3] = {&wx, &wy, &wz};
+  for (int d = 0; d < 3; ++d) {
+    const auto& u = *now[d];
+    EXPECT_EQ(u[3], (*old[d])[3]);
+    EXPECT_EQ(u[17], (*old[d])[17]);
+    for (std::size_t i = 0; i < nf; ++i) {
+      if (held[i]) continue;
+      double lhs = u[i] / dt, scale = std::abs(u[i] / dt);
+      for (std::size_t k = c.start[i]; k < c.start[i + 1]; ++k) {
+        const std::size_t j = c.col[k];
+        double vj = j < nf ? u[j] : 2.0 * (*wall[d])[j];
+        if (j >= nf)
+          for (std::size_t q = c.wall_start[j - nf]; q < c.wall_start[j - nf + 1]; ++q) vj -= c.wall_weight[q] * u[c.wall_col[q]];
+        lhs -= c.coef[k] * (vj - u[i]);
+        scale += c.coef[k] * (std::abs(vj) + std::abs(u[i]));
+      }
+      EXPECT_NEAR(lhs, (*old[d])[i] / dt, 1e-9 * scale) << "component " << d << ", particle " << i;
+    }
+  }
+}
+
+// Without walls and held particles, equal masses and symmetric pairs: the step exchanges
+// momentum between particles and keeps its total, and it only takes kinetic energy out.
+TEST(ImplicitViscosity, KeepsMomentumAndDissipatesWithoutWalls) {
+  Random rng(9);
+  const std::size_t nf = 50;
+  const ViscousCoupling c = random_coupling(nf, 0, rng);
+  std::vector<double> vx(nf), vy(nf), vz(nf), zero(nf, 0.0);
+  for (std::size_t i = 0; i < nf; ++i) vx[i] = rng.uniform(-1, 1), vy[i] = rng.uniform(-1, 1), vz[i] = rng.uniform(-1, 1);
+  auto total = [](const std::vector<double>& u) {
+    double s = 0.0;
+    for (double x : u) s += x;
+    return s;
+  };
+  auto energy = [&] {
+    double e = 0.0;
+    for (std::size_t i = 0; i < nf; ++i) e += vx[i] * vx[i] + vy[i] * vy[i] + vz[i] * vz[i];
+    return e;
+  };
+  const double px = total(vx), py = total(vy), pz = total(vz), e0 = energy();
+  double* const v[3] = {vx.data(), vy.data(), vz.data()};
+  const double* const w[3] = {zero.data(), zero.data(), zero.data()};
+  ASSERT_TRUE(solve_implicit_viscosity(c, nf, 1e-2, std::vector<char>(nf, 0), v, w, 1e-13, 1000).converged);
+  EXPECT_NEAR(total(vx), px, 1e-9);
+  EXPECT_NEAR(total(vy), py, 1e-9);
+  EXPECT_NEAR(total(vz), pz, 1e-9);
+  EXPECT_LT(energy(), e0);
+}
+
+// Too few iterations for the tolerance: reported as not converged (the run turns that into
+// exit code 3), not passed off as a solution.
+TEST(ImplicitViscosity, ReportsASolveThatDoesNotConverge) {
+  Random rng(13);
+  const std::size_t nf = 60;
+  const ViscousCoupling c = random_coupling(nf, 4, rng);
+  std::vector<double> vx(nf + 4), vy(nf + 4, 0.0), vz(nf + 4, 0.0), zero(nf + 4, 0.0);
+  for (auto& x : vx) x = rng.uniform(-1, 1);
+  double* const v[3] = {vx.data(), vy.data(), vz.data()};
+  const double* const w[3] = {zero.data(), zero.data(), zero.data()};
+  const ImplicitViscosityStats st = solve_implicit_viscosity(c, nf, 1.0, std::vector<char>(nf, 0), v, w, 1e-14, 1);
+  EXPECT_FALSE(st.converged);
+  EXPECT_GT(st.error, 1e-14);
 }
 
 }  // namespace

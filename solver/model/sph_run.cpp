@@ -340,6 +340,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     sph.unpredict();
     sph.kick(0.5 * dt, t_next);
     if (structure) contact_kick(0.5 * dt);
+    if (sph.implicit_viscosity()) sph.implicit_viscous_step(dt, t_next);
     ++step;
     if (on_event) time.set(next_event);
     else time.add(dt);
@@ -442,6 +443,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     fields["structure"] = structure_record(*structure);
     fields["structure_stable_step"] = structure_step;
   }
+  if (sph.implicit_viscosity()) fields["implicit_viscosity_iterations_max"] = sph.implicit_iterations_max();
   finish_run(scene, structure ? "sph+structure" : "sph", snapshots != nullptr, loop_s, fields, options, summary);
   return summary;
 }

@@ -143,6 +143,17 @@ const SectionBinding<SphParams>& sph_binding() {
                 "et al. 2019, one of DualSPHysics' density diffusion terms), so a column at rest stays at rest; "
                 "molteni: the plain term, which diffuses the hydrostatic gradient itself and makes a free-surface "
                 "column sink (use it when the body force is not balanced by pressure, e.g. a periodic channel)")
+        .choice("viscosity_integration", &SphParams::viscosity_integration, {"explicit", "implicit"},
+                std::string("explicit"),
+                "explicit: the viscous term in the kicks, with the step bounded by viscous_factor h^2 rho / mu; "
+                "implicit: a backward-Euler viscous step after each step (BiCGSTAB), free of that bound, for "
+                "viscosities far above what the flow's time scale needs (Eq. 21 with eta0 >> k); not with "
+                "[[surface]]s, a [structure] or report_force walls yet")
+        .real("implicit_tolerance", &SphParams::implicit_tolerance, "1", Range::left_open(0.0, 1e-3), 1e-10,
+              "relative residual at which the implicit viscous solve stops")
+        .integer("implicit_max_iterations", &SphParams::implicit_max_iterations, "1", Range::at_least(1), 2000L,
+                 "iterations allowed to the implicit viscous solve of one velocity component; more is an "
+                 "instability (exit code 3)")
         .vec3("body_acceleration", &SphParams::body_acceleration, "m/s^2", Range::any(), Real3{0.0, 0.0, -9.81},
               "gravity or any body force per unit mass")
         .integer("reorder_interval", &SphParams::reorder_interval, "1", Range::at_least(0), 25L,

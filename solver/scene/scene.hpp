@@ -86,6 +86,9 @@ struct SphParams {
   double contact_thickness_ratio = 0.5;
   bool hydrostatic_start = false;
   bool wall_tension = false;  // walls may take pressures below the background
+  std::string viscosity_integration = "explicit";  // or "implicit" (sph/implicit_viscosity.hpp)
+  double implicit_tolerance = 1e-10;                // relative residual of the implicit solve [1]
+  long implicit_max_iterations = 2000;
 };
 
 struct DomainParams {

@@ -26,15 +26,16 @@ struct CubicSplineKernel {
     }
     return 0.0;
   }
+  // Both branches are evaluated and one is selected: in a pair loop q < 1 holds for one
+  // neighbour in eight, at random, and a branch on it mispredicts. (At q = 0 the outer branch
+  // divides by zero; its value is not selected.)
   double grad_factor(double r) const {
     const double q = r * inv_h;
     const double s = sigma * inv_h * inv_h;
-    if (q < 1.0) return s * (-3.0 + 2.25 * q);
-    if (q < 2.0) {
-      const double t = 2.0 - q;
-      return -0.75 * s * t * t / q;
-    }
-    return 0.0;
+    const double t = 2.0 - q;
+    const double inner = s * (-3.0 + 2.25 * q);
+    const double outer = -0.75 * s * t * t / q;
+    return q < 1.0 ? inner : (q < 2.0 ? outer : 0.0);
   }
 };
 

@@ -38,18 +38,74 @@ class NeighbourGrid {
 
   // Calls f(j, dx, dy, dz, r2) for every particle j within the support of point (px, py, pz),
   // with (dx, dy, dz) = p - x_j (periodic image applied) and r2 = |p - x_j|^2 < support^2.
+  //
+  // Why it is written this way (the order of the calls is that of the cell-by-cell loop, so
+  // sums come out bit for bit the same):
+  //  - the five cells of a stencil row along x are consecutive in the counting sort, so a row
+  //    is one range of sorted particles (two where a periodic x side wraps), not five;
+  //  - about a quarter of the candidates lie within the support, and a test that fails three
+  //    times in four at random mispredicts often. The candidates are therefore filtered
+  //    without a branch into a small buffer, and f runs over the buffer.
   template <class F>
   void for_each_neighbour(double px, double py, double pz, const double* x, const double* y, const double* z,
                           F&& f) const {
-    for_each_cell(px, py, pz, [&](std::size_t cell, double sx, double sy, double sz) {
-      for (std::uint32_t s = cell_start_[cell]; s < cell_start_[cell + 1]; ++s) {
-        const std::uint32_t q = sorted_[s];
-        const double dx = px - x[q] + sx, dy = py - y[q] + sy, dz = pz - z[q] + sz;
-        const double r2 = dx * dx + dy * dy + dz * dz;
-        if (r2 < support2_) f(q, dx, dy, dz, r2);
+    struct Range {
+      std::uint32_t begin, end;
+      double sx, sy, sz;
+    };
+    Range ranges[(2 * reach + 1) * (2 * reach + 1) * 2];
+    int nr = 0;
+    // x segments of the stencil: consecutive cells with one image shift, in the order of di
+    int seg_lo[2], seg_hi[2];
+    double seg_shift[2];
+    int ns = 0;
+    const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
+    for (int di = -reach; di <= reach; ++di) {
+      int i = c0 + di;
+      double sx = 0.0;
+      if (!wrap(i, sx, 0)) continue;
+      if (ns > 0 && seg_shift[ns - 1] == sx && seg_hi[ns - 1] + 1 == i) {
+        seg_hi[ns - 1] = i;
+      } else {
+        seg_lo[ns] = seg_hi[ns] = i, seg_shift[ns] = sx;
+        ++ns;
       }
-      return true;
-    });
+    }
+    for (int dk = -reach; dk <= reach; ++dk) {
+      int k = c2 + dk;
+      double sz = 0.0;
+      if (!wrap(k, sz, 2)) continue;
+      for (int dj = -reach; dj <= reach; ++dj) {
+        int j = c1 + dj;
+        double sy = 0.0;
+        if (!wrap(j, sy, 1)) continue;
+        const std::size_t row = (static_cast<std::size_t>(k) * n_[1] + j) * n_[0];
+        for (int t = 0; t < ns; ++t) {
+          const std::uint32_t b = cell_start_[row + seg_lo[t]], e = cell_start_[row + seg_hi[t] + 1];
+          if (b < e) ranges[nr++] = {b, e, seg_shift[t], sy, sz};
+        }
+      }
+    }
+    constexpr int capacity = 128;
+    std::uint32_t bq[capacity];
+    double bx[capacity], by[capacity], bz[capacity], br2[capacity];
+    int r = 0;
+    std::uint32_t s = nr > 0 ? ranges[0].begin : 0;
+    while (r < nr) {
+      int nb = 0;
+      while (r < nr && nb < capacity) {
+        const Range& g = ranges[r];
+        for (; s < g.end && nb < capacity; ++s) {
+          const std::uint32_t q = sorted_[s];
+          const double dx = px - x[q] + g.sx, dy = py - y[q] + g.sy, dz = pz - z[q] + g.sz;
+          const double r2 = dx * dx + dy * dy + dz * dz;
+          bq[nb] = q, bx[nb] = dx, by[nb] = dy, bz[nb] = dz, br2[nb] = r2;
+          nb += r2 < support2_ ? 1 : 0;
+        }
+        if (s == g.end && ++r < nr) s = ranges[r].begin;
+      }
+      for (int t = 0; t < nb; ++t) f(bq[t], bx[t], by[t], bz[t], br2[t]);
+    }
   }
 
   // Particle indices in cell order (the order the arrays are permuted to when reordering).

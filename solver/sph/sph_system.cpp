@@ -104,6 +104,7 @@ SphSystem::SphSystem(const Scene& scene)
       body_(scene.sph->body_acceleration),
       grid_(scene.domain->min, scene.domain->max, scene.domain->periodic, support_of(scene)),
       fluid_grid_(scene.domain->min, scene.domain->max, scene.domain->periodic, support_of(scene)) {
+  implicit_ = params_.viscosity_integration == "implicit";
   generate(scene);
   next_id_ = static_cast<std::int64_t>(p_.size());
   std::size_t planned = p_.size();
@@ -418,6 +419,10 @@ void SphSystem::rates(const K& kernel) {
   const bool tensor = correct && viscous;
   if (tensor) lap_tensor_.resize(6 * static_cast<std::size_t>(nf));
   double* lap_tensor = lap_tensor_.data();
+  // Implicit viscosity: pass 1 counts each particle's neighbours, pass 2 (same neighbours, same
+  // order) writes its viscous coefficients into row i of coupling_ instead of into the force.
+  const bool implicit = implicit_ && viscous;
+  if (implicit) coupling_.start.assign(static_cast<std::size_t>(nf) + 1, 0);
   const bool budget = budget_;
   if (budget) {
     for (auto* v : {&power_visc_, &power_av_, &power_delta_, &power_wall_}) v->assign(P.fluid, 0.0);
@@ -457,6 +462,7 @@ void SphSystem::rates(const K& kernel) {
       if (tensor) moments.add(vf / (r2 + eta2), dx, dy, dz);
     });
     pairs += count;
+    if (implicit) coupling_.start[i + 1] = static_cast<std::size_t>(count);
     // Corrections apply only where the kernel support is nearly full (tr B >= 2.4 of 3): near a
     // free surface B is far from I, its inverse would amplify noise, and the scalings would
     // push surface particles apart (seen as an instability of a thin inflow jet).
@@ -499,6 +505,14 @@ void SphSystem::rates(const K& kernel) {
     P.mu[i] = rheology_.viscosity(P.shear_rate[i], P.p[i]);
   }
 
+  if (implicit) {
+    for (long i = 0; i < nf; ++i) coupling_.start[i + 1] += coupling_.start[i];
+    coupling_.col.resize(coupling_.start.back());
+    coupling_.coef.resize(coupling_.start.back());
+  }
+  std::uint32_t* visc_col = coupling_.col.data();
+  double* visc_coef = coupling_.coef.data();
+
   // 5. Fluid: momentum (symmetric pressure, Morris viscosity, artificial viscosity, body force)
   // and, for an energy-dependent EOS, internal energy.
   const bool energy = energy_;
@@ -527,6 +541,7 @@ void SphSystem::rates(const K& kernel) {
     double axi = 0.0, ayi = 0.0, azi = 0.0, dei = 0.0, drho = 0.0;
     double visc_power = 0.0, av_power = 0.0, wall_power = 0.0, ddelta = 0.0;  // energy budget only
     long count = 0;
+    std::size_t slot = implicit ? coupling_.start[i] : 0;
     // always_inline: the pair body is large, and a call per pair costs a fifth of the step.
     grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
                                                             __attribute__((always_inline)) {
@@ -549,13 +564,18 @@ void SphSystem::rates(const K& kernel) {
       const double vdotr = vx * dx + vy * dy + vz * dz;
       double pij = pi_term + prho2[j];
       double av = 0.0;
-      if (alpha > 0.0 && vdotr < 0.0) {
-        const double muij = h * vdotr / (r2 + eta2);
-        const double cbar = 0.5 * (ci + (wall ? ci : sound[j]));
+      if (alpha > 0.0) {
+        // Monaghan's term acts on approaching pairs only. Half the pairs approach, at random, so
+        // a branch on vdotr < 0 mispredicts often; min(vdotr, 0) gives the term exactly zero
+        // (and pij unchanged) for the others without one.
+        const double muij = h * std::min(vdotr, 0.0) / (r2 + eta2);
+        const double cj = sound[j];  // every particle has one, walls included
+        const double cbar = 0.5 * (ci + (wall ? ci : cj));
         av = -alpha * cbar * muij / (0.5 * (rhoi + rhoj));
         pij += av;
       }
-      const double gscale = 0.5 * (gi + (wall ? gi : P.gradient_scale[j]));  // symmetric: momentum kept
+      const double gj = P.gradient_scale[j];
+      const double gscale = 0.5 * (gi + (wall ? gi : gj));  // symmetric: momentum kept
       const double pf = -mj * pij * f * gscale;
       axi += pf * dx;
       ayi += pf * dy;
@@ -588,11 +608,23 @@ void SphSystem::rates(const K& kernel) {
         } else {
           weight = 0.5 * (li + (wall ? li : P.laplacian_scale[j])) * r2;
         }
-        const double vf = weight * mj * (mui + muj) * f / (rhoi * rhoj * (r2 + eta2));
-        axi += vf * vx;
-        ayi += vf * vy;
-        azi += vf * vz;
-        if (budget) visc_power += vf * (rvx * vx + rvy * vy + rvz * vz);
+        // Twice the pair's viscosity: the harmonic mean, not the arithmetic one. The stress is
+        // continuous between i and j, so the velocity jump across the pair is the stress times
+        // the mean of 1/mu (resistances in series). Where Eq. 21's viscosity falls from eta0 to
+        // a few k within one dp, at a yield surface with eta0 = 1000 k, the arithmetic mean let
+        // the plug's viscosity stiffen its yielded neighbours: the plug ran 20 % slow. Equal
+        // viscosities (a Newtonian fluid, a wall pair) take the plain sum, bit for bit.
+        const double mu2 = mui == muj ? mui + muj : 4.0 * mui * muj / (mui + muj);
+        const double vf = weight * mj * mu2 * f / (rhoi * rhoj * (r2 + eta2));
+        if (implicit) {
+          visc_col[slot] = j, visc_coef[slot] = -vf;  // a_i = sum_j (-vf) (v_j - v_i)
+          ++slot;
+        } else {
+          axi += vf * vx;
+          ayi += vf * vy;
+          azi += vf * vz;
+          if (budget) visc_power += vf * (rvx * vx + rvy * vy + rvz * vz);
+        }
       }
       if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
     });
@@ -682,13 +714,71 @@ double SphSystem::stable_step() const {
   for (const auto& f : inflows_) signal = std::max(signal, eos_.reference_sound_speed() + f.params().speed);
   double dt = params_.cfl * h_ / signal;
   if (accel > 0.0) dt = std::min(dt, params_.force_factor * std::sqrt(h_ / accel));
-  if (max_mu_ > 0.0) dt = std::min(dt, params_.viscous_factor * h_ * h_ * rho_min / max_mu_);
+  if (max_mu_ > 0.0 && !implicit_) dt = std::min(dt, params_.viscous_factor * h_ * h_ * rho_min / max_mu_);
   if (contact_) {
     // A particle on a contact spring: half its critical step 2 sqrt(m / k_p).
     const double m = eos_.reference_density() * params_.dp * params_.dp * params_.dp;
     dt = std::min(dt, 1.0 / std::sqrt(contact_->max_stiffness_over(m)));
   }
   return dt;
+}
+
+// The walls' Shepard weights over the fluid (the no-slip mirror of step 3 of the rates), for
+// the implicit viscous step. Serial, walls in index order.
+template <class K>
+void SphSystem::mirror_weights(const K& kernel) {
+  const ParticleArrays& P = p_;
+  const long nf = static_cast<long>(P.fluid), n = static_cast<long>(P.size());
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+  ViscousCoupling& c = coupling_;
+  c.wall_start.assign(1, 0);
+  c.wall_col.clear();
+  c.wall_weight.clear();
+  for (long w = nf; w < n; ++w) {
+    const std::size_t first = c.wall_col.size();
+    double sum = 0.0;
+    if (grid_.marked_near(x[w], y[w], z[w])) {
+      fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double, double, double, double r2) {
+        const double wgt = kernel.w(std::sqrt(r2));
+        c.wall_col.push_back(j);
+        c.wall_weight.push_back(wgt);
+        sum += wgt;
+      });
+    }
+    if (sum > 0.0) {
+      for (std::size_t q = first; q < c.wall_col.size(); ++q) c.wall_weight[q] /= sum;
+    } else {
+      c.wall_col.resize(first), c.wall_weight.resize(first);
+    }
+    c.wall_start.push_back(c.wall_col.size());
+  }
+}
+
+void SphSystem::implicit_viscous_step(double dt, double t) {
+  ParticleArrays& P = p_;
+  if (!implicit_ || !(rheology_.is_bingham() || material_.dynamic_viscosity > 0.0)) return;
+  if (kernel_type_ == KernelType::cubic_spline) mirror_weights(CubicSplineKernel(h_));
+  else mirror_weights(WendlandC2Kernel(h_));
+  const long nf = static_cast<long>(P.fluid);
+  held_.assign(P.fluid, 0);
+  if (!inflows_.empty())
+    for (long i = 0; i < nf; ++i) held_[i] = t < P.guided_until[i] ? 1 : 0;
+  // The coupling's wall indices count from the fluid of the last rates: no particle may have
+  // been released since (the run loop releases before the rates).
+  SPHFDEM_VERIFY(coupling_.start.size() == P.fluid + 1, "implicit viscous step without rates of the current fluid");
+  double* const v[3] = {P.vx.data(), P.vy.data(), P.vz.data()};
+  const double* const w[3] = {P.wx.data(), P.wy.data(), P.wz.data()};
+  const ImplicitViscosityStats st =
+      solve_implicit_viscosity(coupling_, P.fluid, dt, held_, v, w, params_.implicit_tolerance,
+                                  static_cast<int>(params_.implicit_max_iterations));
+  implicit_iterations_max_ = std::max(implicit_iterations_max_, st.iterations);
+  SPHFDEM_REQUIRE(instability, st.converged,
+                  "the implicit viscous solve did not converge at t = "
+                      << t << " s: relative residual " << st.error << " after " << st.iterations
+                      << " iterations ([sph] implicit_tolerance = " << params_.implicit_tolerance
+                      << ", implicit_max_iterations = " << params_.implicit_max_iterations << ")");
 }
 
 void SphSystem::kick(double dt, double t) {
@@ -727,13 +817,19 @@ void SphSystem::predict(double dt, double t) {
   const bool guided = !inflows_.empty();
   const bool energy = energy_;  // e is only kept, and moved, when the EOS depends on it
   for (std::size_t k = 0; k < (energy ? 5u : 4u); ++k) mid_[k].resize(P.fluid);
+  // With implicit viscosity the accelerations leave the viscous term out, so v + dt/2 a is not
+  // the end-of-step velocity: it carries the body force's kick that the viscous solve will
+  // take back. Its shear rates, and the walls' mirror of it, would be wrong by dt g / dp (26 %
+  // of the plug speed in the Bingham channel). The rates then see the step's start velocity,
+  // which the last solve balanced: the first half-kick is taken back instead.
+  const double kv = implicit_ ? -dt : dt;
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < nf; ++i) {
     mid_[0][i] = P.vx[i], mid_[1][i] = P.vy[i], mid_[2][i] = P.vz[i], mid_[3][i] = P.rho[i];
     if (!(guided && t < P.guided_until[i])) {
-      P.vx[i] += dt * P.ax[i];
-      P.vy[i] += dt * P.ay[i];
-      P.vz[i] += dt * P.az[i];
+      P.vx[i] += kv * P.ax[i];
+      P.vy[i] += kv * P.ay[i];
+      P.vz[i] += kv * P.az[i];
     }
     P.rho[i] += dt * P.drho[i];
     if (energy) mid_[4][i] = P.e[i], P.e[i] += dt * P.de[i];

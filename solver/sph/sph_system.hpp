@@ -18,6 +18,7 @@
 #include "contact/particle_surface.hpp"
 #include "scene/scene.hpp"
 #include "sph/fluid_eos.hpp"
+#include "sph/implicit_viscosity.hpp"
 #include "sph/inflow.hpp"
 #include "sph/kernel.hpp"
 #include "sph/neighbour_grid.hpp"
@@ -149,7 +150,17 @@ class SphSystem {
   // work of holding guided particles at their release velocity [J] (with track_energy).
   double inflow_work() const { return inflow_work_; }
 
+  // [sph] viscosity_integration = "implicit": the rates leave the viscous term out (and the
+  // step is free of its bound); implicit_viscous_step then applies it over dt by backward
+  // Euler (sph/implicit_viscosity.hpp), at the positions and viscosities of the last rates.
+  // Call it after the step's second kick; t is the step's end. A solve that does not converge
+  // is an instability (exit code 3).
+  bool implicit_viscosity() const { return implicit_; }
+  void implicit_viscous_step(double dt, double t);
+  int implicit_iterations_max() const { return implicit_iterations_max_; }
+
  private:
+  template <class K> void mirror_weights(const K& kernel);
   template <class K> void rates(const K& kernel);
   void generate(const Scene& scene);
 
@@ -168,6 +179,10 @@ class SphSystem {
   std::vector<double> scratch_;
   std::vector<double> prho2_;
   std::vector<double> lap_tensor_;  // 6 per fluid particle: the viscous term's correction tensor
+  bool implicit_ = false;
+  ViscousCoupling coupling_;          // the viscous pair coefficients of the last rates (implicit)
+  std::vector<char> held_;            // fluid particles held by an inflow during the implicit step
+  int implicit_iterations_max_ = 0;
   mutable std::array<std::vector<double>, 4> diag_;  // reused buffers of the diagnostics
   std::vector<std::int64_t> scratch_id_;
   long long pairs_ = 0;

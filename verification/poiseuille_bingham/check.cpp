@@ -228,22 +228,33 @@ CaseResult run_poiseuille_bingham(const CaseContext& ctx) {
                      bm.consistency};
   const Study bs = run_study("bingham_paper", ctx.case_dir / "bingham_paper.toml", H_b, bingham_steady, &bing, ctx);
   add_study_metrics("bingham_paper", bs, r);
-  r.notes.push_back("the near-ideal plug run (eta0 = 1000 k) is not run yet: an explicit viscous step bounded by "
-                    "h^2 rho / eta0 makes it about 1000 times the cost of the runs above; see README");
 
-  // 3. Curves for the report.
+  // 3. Near-ideal Bingham plug (eta0 = 1000 k), viscous term implicit.
+  const Scene plug_scene = read_scene(ctx.case_dir / "bingham_plug.toml");
+  const MaterialParams& pm = *plug_scene.material;
+  const Bingham plug{H_b, plug_scene.sph->body_acceleration[0] * pm.reference_density, pm.yield_stress, pm.eta0,
+                     pm.consistency};
+  const Study gs = run_study("bingham_plug", ctx.case_dir / "bingham_plug.toml", H_b, bingham_steady, &plug, ctx);
+  add_study_metrics("bingham_plug", gs, r);
+
+  // 4. Curves for the report.
   for (std::size_t i = 0; i < ns.finals.size(); ++i) {
     profile_csv(ctx.report_dir / ("newtonian_profile_" + std::to_string(rows_per_resolution[i]) + ".csv"), ns.finals[i],
                 newtonian_steady, &newt);
     profile_csv(ctx.report_dir / ("bingham_profile_" + std::to_string(rows_per_resolution[i]) + ".csv"), bs.finals[i],
                 bingham_steady, &bing);
+    profile_csv(ctx.report_dir / ("plug_profile_" + std::to_string(rows_per_resolution[i]) + ".csv"), gs.finals[i],
+                bingham_steady, &plug);
   }
   exact_csv(ctx.report_dir / "newtonian_exact.csv", H_n, newtonian_steady, &newt);
   exact_csv(ctx.report_dir / "bingham_exact.csv", H_b, bingham_steady, &bing);
+  exact_csv(ctx.report_dir / "plug_exact.csv", H_b, bingham_steady, &plug);
   std::vector<std::vector<double>> wp;
-  for (std::size_t i = 0; i < ns.dp.size(); ++i) wp.push_back({ns.wall_s[i], ns.error[i], bs.wall_s[i], bs.error[i]});
+  for (std::size_t i = 0; i < ns.dp.size(); ++i)
+    wp.push_back({ns.wall_s[i], ns.error[i], bs.wall_s[i], bs.error[i], gs.wall_s[i], gs.error[i]});
   write_csv(ctx.report_dir / "work_precision.csv",
-            {"newtonian_wall [s]", "newtonian_error", "bingham_wall [s]", "bingham_error"}, wp);
+            {"newtonian_wall [s]", "newtonian_error", "bingham_wall [s]", "bingham_error", "plug_wall [s]", "plug_error"},
+            wp);
   // Fine steady profiles as the regression series.
   auto regression_csv = [&](const std::string& name, const Profile& p) {
     std::vector<std::vector<double>> reg;
@@ -252,8 +263,10 @@ CaseResult run_poiseuille_bingham(const CaseContext& ctx) {
   };
   regression_csv("newtonian_profile", ns.finals.back());
   regression_csv("bingham_profile", bs.finals.back());
+  regression_csv("plug_profile", gs.finals.back());
   r.regression.push_back({"newtonian_profile", 1e-9, 1e-15});
   r.regression.push_back({"bingham_profile", 1e-9, 1e-12});
+  r.regression.push_back({"plug_profile", 1e-9, 1e-12});
 
   auto profile_plot = [&](const std::string& flow, const std::string& title) {
     Plot p;
@@ -273,6 +286,9 @@ CaseResult run_poiseuille_bingham(const CaseContext& ctx) {
               "set arrow from first 5e-4, graph 0 to first 5e-4, graph 1 nohead dt 2",
               "set label 'yield surface' at first 5.2e-4, graph 0.1"};
   r.plots.push_back(pb);
+  Plot pg = profile_plot("plug", "near-ideal plug (Eq. 21: tau0 120 Pa, eta0 = 1000 k = 4000 Pa s), implicit viscosity");
+  pg.extra = pb.extra;
+  r.plots.push_back(pg);
   Plot ps;
   ps.file = "newtonian_startup.png";
   ps.title = "start-up against the series of Morris et al. 1997 (40 rows), t = 0.05, 0.1, 0.2, 0.5 s";
@@ -288,7 +304,8 @@ CaseResult run_poiseuille_bingham(const CaseContext& ctx) {
   pw.ylabel = "relative L2 error";
   pw.logx = pw.logy = true;
   pw.series = {{"work_precision.csv", "newtonian_wall [s]", "newtonian_error", "Newtonian", "linespoints pt 6"},
-               {"work_precision.csv", "bingham_wall [s]", "bingham_error", "Bingham (paper)", "linespoints pt 2"}};
+               {"work_precision.csv", "bingham_wall [s]", "bingham_error", "Bingham (paper)", "linespoints pt 2"},
+               {"work_precision.csv", "plug_wall [s]", "plug_error", "Bingham plug, implicit", "linespoints pt 4"}};
   r.plots.push_back(pw);
 
   r.state_hash = bs.hash;
