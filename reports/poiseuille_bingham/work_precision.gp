@@ -11,4 +11,5 @@ set format x '%g'
 set logscale y
 set format y '%g'
 plot 'work_precision.csv' skip 1 using 1:2 with linespoints pt 6 lw 2 title 'Newtonian', \
-     'work_precision.csv' skip 1 using 3:4 with linespoints pt 2 lw 2 title 'Bingham (paper)'
+     'work_precision.csv' skip 1 using 3:4 with linespoints pt 2 lw 2 title 'Bingham (paper)', \
+     'work_precision.csv' skip 1 using 5:6 with linespoints pt 4 lw 2 title 'Bingham plug, implicit'

@@ -574,8 +574,9 @@ void SphSystem::rates(const K& kernel) {
         av = -alpha * cbar * muij / (0.5 * (rhoi + rhoj));
         pij += av;
       }
-      const double gj = P.gradient_scale[j];
-      const double gscale = 0.5 * (gi + (wall ? gi : gj));  // symmetric: momentum kept
+      // symmetric: momentum kept. The fused pass has no corrections (every scale is 1, and so
+      // is their mean, exactly): it skips the load.
+      const double gscale = fused ? 1.0 : 0.5 * (gi + (wall ? gi : P.gradient_scale[j]));
       const double pf = -mj * pij * f * gscale;
       axi += pf * dx;
       ayi += pf * dy;
