@@ -59,7 +59,7 @@ class NeighbourGrid {
     int seg_lo[2], seg_hi[2];
     double seg_shift[2];
     int ns = 0;
-    const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
+    const int c0 = cell_coord(px, 0);
     for (int di = -reach; di <= reach; ++di) {
       int i = c0 + di;
       double sx = 0.0;
@@ -71,21 +71,13 @@ class NeighbourGrid {
         ++ns;
       }
     }
-    for (int dk = -reach; dk <= reach; ++dk) {
-      int k = c2 + dk;
-      double sz = 0.0;
-      if (!wrap(k, sz, 2)) continue;
-      for (int dj = -reach; dj <= reach; ++dj) {
-        int j = c1 + dj;
-        double sy = 0.0;
-        if (!wrap(j, sy, 1)) continue;
-        const std::size_t row = (static_cast<std::size_t>(k) * n_[1] + j) * n_[0];
-        for (int t = 0; t < ns; ++t) {
-          const std::uint32_t b = cell_start_[row + seg_lo[t]], e = cell_start_[row + seg_hi[t] + 1];
-          if (b < e) ranges[nr++] = {b, e, seg_shift[t], sy, sz};
-        }
+    for_each_row(py, pz, [&](std::size_t row, double sy, double sz) {
+      for (int t = 0; t < ns; ++t) {
+        const std::uint32_t b = cell_start_[row + seg_lo[t]], e = cell_start_[row + seg_hi[t] + 1];
+        if (b < e) ranges[nr++] = {b, e, seg_shift[t], sy, sz};
       }
-    }
+      return true;
+    });
     constexpr int capacity = 128;
     std::uint32_t bq[capacity];
     double bx[capacity], by[capacity], bz[capacity], br2[capacity];
@@ -118,7 +110,22 @@ class NeighbourGrid {
   // g(cell, sx, sy, sz) with the periodic image shift of that cell; g returns false to stop.
   template <class G>
   void for_each_cell(double px, double py, double pz, G&& g) const {
-    const int c0 = cell_coord(px, 0), c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
+    const int c0 = cell_coord(px, 0);
+    for_each_row(py, pz, [&](std::size_t row, double sy, double sz) {
+      for (int di = -reach; di <= reach; ++di) {
+        int i = c0 + di;
+        double sx = 0.0;
+        if (!wrap(i, sx, 0)) continue;
+        if (!g(row + static_cast<std::size_t>(i), sx, sy, sz)) return false;
+      }
+      return true;
+    });
+  }
+  // The stencil's rows along x in the fixed z, y order of offsets: g(first cell of the row,
+  // sy, sz) with the row's periodic image shifts; g returns false to stop.
+  template <class G>
+  void for_each_row(double py, double pz, G&& g) const {
+    const int c1 = cell_coord(py, 1), c2 = cell_coord(pz, 2);
     for (int dk = -reach; dk <= reach; ++dk) {
       int k = c2 + dk;
       double sz = 0.0;
@@ -127,12 +134,7 @@ class NeighbourGrid {
         int j = c1 + dj;
         double sy = 0.0;
         if (!wrap(j, sy, 1)) continue;
-        for (int di = -reach; di <= reach; ++di) {
-          int i = c0 + di;
-          double sx = 0.0;
-          if (!wrap(i, sx, 0)) continue;
-          if (!g((static_cast<std::size_t>(k) * n_[1] + j) * n_[0] + i, sx, sy, sz)) return;
-        }
+        if (!g((static_cast<std::size_t>(k) * n_[1] + j) * n_[0], sy, sz)) return;
       }
     }
   }
