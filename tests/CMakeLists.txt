@@ -53,6 +53,11 @@ add_test(NAME cli_unstable_exit_3
           -DEXIT=3 "-DCONTAINS=became unstable at step;mass (x);last good state"
           "-DPRESENT=${CLI_OUT}/unstable/run.json;${CLI_OUT}/unstable/snapshots/snapshots.xdmf;${CLI_OUT}/unstable/series.csv"
           "-DCLEAN=${CLI_OUT}/unstable" -P ${CLI_SCRIPT})
+add_test(NAME cli_implicit_viscosity_not_converged_exit_3
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_SOURCE_DIR}/verification/poiseuille_bingham/bingham_plug.toml;--out;${CLI_OUT}/implicit;--set;sph.implicit_max_iterations=1;--set;run.end_time=1e-4"
+          -DEXIT=3 "-DCONTAINS=became unstable at step;implicit viscous solve did not converge;implicit_max_iterations = 1"
+          "-DPRESENT=${CLI_OUT}/implicit/run.json;${CLI_OUT}/implicit/snapshots/snapshots.xdmf;${CLI_OUT}/implicit/series.csv"
+          "-DCLEAN=${CLI_OUT}/implicit" -P ${CLI_SCRIPT})
 add_test(NAME cli_run_example
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_SOURCE_DIR}/examples/bar_wave.toml;--out;${CLI_OUT}/example"
           -DEXIT=0 "-DCONTAINS=[bar];youngs_modulus = 200000000000.0;state hash"

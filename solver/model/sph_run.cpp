@@ -340,7 +340,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     sph.unpredict();
     sph.kick(0.5 * dt, t_next);
     if (structure) contact_kick(0.5 * dt);
-    if (sph.implicit_viscosity()) sph.implicit_viscous_step(dt, t_next);
+    const std::string viscous_failure = sph.implicit_viscosity() ? sph.implicit_viscous_step(dt, t_next) : "";
     ++step;
     if (on_event) time.set(next_event);
     else time.add(dt);
@@ -361,6 +361,13 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
         snapshot(step, t);
         break;
       }
+    }
+    if (!viscous_failure.empty()) {
+      summary.status = "unstable";
+      summary.message = "run became unstable at step " + std::to_string(step) + ", t = " + std::to_string(t) +
+                        " s: " + viscous_failure + "; state at this step written";
+      snapshot(step, t);
+      break;
     }
     if (bad < P.fluid) {
       summary.status = "unstable";

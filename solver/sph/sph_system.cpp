@@ -757,9 +757,9 @@ void SphSystem::mirror_weights(const K& kernel) {
   }
 }
 
-void SphSystem::implicit_viscous_step(double dt, double t) {
+std::string SphSystem::implicit_viscous_step(double dt, double t) {
   ParticleArrays& P = p_;
-  if (!implicit_ || !(rheology_.is_bingham() || material_.dynamic_viscosity > 0.0)) return;
+  if (!implicit_ || !(rheology_.is_bingham() || material_.dynamic_viscosity > 0.0)) return {};
   if (kernel_type_ == KernelType::cubic_spline) mirror_weights(CubicSplineKernel(h_));
   else mirror_weights(WendlandC2Kernel(h_));
   const long nf = static_cast<long>(P.fluid);
@@ -775,11 +775,12 @@ void SphSystem::implicit_viscous_step(double dt, double t) {
       solve_implicit_viscosity(coupling_, P.fluid, dt, held_, v, w, params_.implicit_tolerance,
                                   static_cast<int>(params_.implicit_max_iterations));
   implicit_iterations_max_ = std::max(implicit_iterations_max_, st.iterations);
-  SPHFDEM_REQUIRE(instability, st.converged,
-                  "the implicit viscous solve did not converge at t = "
-                      << t << " s: relative residual " << st.error << " after " << st.iterations
-                      << " iterations ([sph] implicit_tolerance = " << params_.implicit_tolerance
-                      << ", implicit_max_iterations = " << params_.implicit_max_iterations << ")");
+  if (st.converged) return {};
+  std::ostringstream os;
+  os << "the implicit viscous solve did not converge at t = " << t << " s: relative residual " << st.error
+     << " after " << st.iterations << " iterations ([sph] implicit_tolerance = " << params_.implicit_tolerance
+     << ", implicit_max_iterations = " << params_.implicit_max_iterations << ")";
+  return os.str();
 }
 
 void SphSystem::kick(double dt, double t) {

@@ -153,10 +153,10 @@ class SphSystem {
   // [sph] viscosity_integration = "implicit": the rates leave the viscous term out (and the
   // step is free of its bound); implicit_viscous_step then applies it over dt by backward
   // Euler (sph/implicit_viscosity.hpp), at the positions and viscosities of the last rates.
-  // Call it after the step's second kick; t is the step's end. A solve that does not converge
-  // is an instability (exit code 3).
+  // Call it after the step's second kick; t is the step's end. Returns empty, or what went
+  // wrong when the solve did not converge (the run loop reports an instability, exit code 3).
   bool implicit_viscosity() const { return implicit_; }
-  void implicit_viscous_step(double dt, double t);
+  std::string implicit_viscous_step(double dt, double t);
   int implicit_iterations_max() const { return implicit_iterations_max_; }
 
  private:
