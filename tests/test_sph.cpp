@@ -90,6 +90,62 @@ TEST(Kernel, PartitionOfUnityAndGradientConsistencyOnALattice) {
   check_kernel(WendlandC2Kernel(2.0), 1.0, 0.002, 0.005);
 }
 
+// The neighbour loop visits a stencil row as one range and filters candidates through a
+// buffer of 128; the sums of the SPH passes depend on its order. On a cloud dense enough that
+// every particle has several buffers' worth of neighbours (about 560), the sequence must be
+// the cell-by-cell one: cells in z, y, x order of offsets (periodic images included), and
+// within a cell the counting sort's order.
+TEST(NeighbourGrid, VisitsNeighboursCellByCellThroughItsBuffer) {
+  const Real3 lo{0.0, 0.0, 0.0}, hi{1.0, 0.8, 0.9};
+  const Bool3 periodic{true, false, true};
+  const double support = 0.2;
+  Random rng(17);
+  const std::size_t n = 12000;
+  std::vector<double> x(n), y(n), z(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = rng.uniform(0, 1), y[i] = rng.uniform(0, 0.8), z[i] = rng.uniform(0, 0.9);
+  NeighbourGrid grid(lo, hi, periodic, support);
+  grid.build(x.data(), y.data(), z.data(), n);
+  const auto nc = grid.cells();
+  const double len[3] = {1.0, 0.8, 0.9};
+  auto coord = [&](double v, int a) {
+    const int c = static_cast<int>((v - lo[a]) / grid.cell_size(a));
+    return std::clamp(c, 0, nc[a] - 1);
+  };
+  // particles per cell, in the counting sort's order
+  std::vector<std::vector<std::uint32_t>> in_cell(static_cast<std::size_t>(nc[0]) * nc[1] * nc[2]);
+  for (std::uint32_t q : grid.sorted())
+    in_cell[(static_cast<std::size_t>(coord(z[q], 2)) * nc[1] + coord(y[q], 1)) * nc[0] + coord(x[q], 0)].push_back(q);
+  std::size_t most = 0;
+  for (std::size_t i = 0; i < n; i += 211) {
+    std::vector<std::uint32_t> expected;
+    const int c[3] = {coord(x[i], 0), coord(y[i], 1), coord(z[i], 2)};
+    for (int dk = -NeighbourGrid::reach; dk <= NeighbourGrid::reach; ++dk)
+      for (int dj = -NeighbourGrid::reach; dj <= NeighbourGrid::reach; ++dj)
+        for (int di = -NeighbourGrid::reach; di <= NeighbourGrid::reach; ++di) {
+          int k[3] = {c[0] + di, c[1] + dj, c[2] + dk};
+          double shift[3] = {0, 0, 0};
+          bool inside = true;
+          for (int a = 0; a < 3; ++a) {
+            if (k[a] >= 0 && k[a] < nc[a]) continue;
+            if (!periodic[a]) inside = false;
+            else if (k[a] < 0) k[a] += nc[a], shift[a] = len[a];
+            else k[a] -= nc[a], shift[a] = -len[a];
+          }
+          if (!inside) continue;
+          for (std::uint32_t q : in_cell[(static_cast<std::size_t>(k[2]) * nc[1] + k[1]) * nc[0] + k[0]]) {
+            const double dx = x[i] - x[q] + shift[0], dy = y[i] - y[q] + shift[1], dz = z[i] - z[q] + shift[2];
+            if (dx * dx + dy * dy + dz * dz < support * support) expected.push_back(q);
+          }
+        }
+    std::vector<std::uint32_t> seen;
+    grid.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(),
+                            [&](std::uint32_t j, double, double, double, double) { seen.push_back(j); });
+    EXPECT_EQ(seen, expected) << "particle " << i;
+    most = std::max(most, seen.size());
+  }
+  EXPECT_GT(most, 3u * 128u) << "the cloud should overflow the buffer several times";
+}
+
 TEST(NeighbourGrid, MatchesBruteForceWithPeriodicWrap) {
   const Real3 lo{0.0, 0.0, 0.0}, hi{1.0, 0.8, 0.9};
   const Bool3 periodic{true, false, true};
