@@ -412,7 +412,7 @@ void SphSystem::rates(const K& kernel) {
   // An inviscid material without kernel correction needs none of this pass but continuity,
   // which then runs inside the momentum pass: one neighbour traversal per step, not two.
   const bool correct = params_.kernel_correction;
-  const bool viscous = rheology_.is_bingham() || material_.dynamic_viscosity > 0.0;
+  const bool viscous = viscous_material();
   const bool fused = !correct && !viscous;
   // The viscous term's tensor renormalisation (sph/laplacian_correction.hpp): one symmetric
   // A per fluid particle, A = laplacian_scale I where the tensor cannot be had.
@@ -759,7 +759,7 @@ void SphSystem::mirror_weights(const K& kernel) {
 
 std::string SphSystem::implicit_viscous_step(double dt, double t) {
   ParticleArrays& P = p_;
-  if (!implicit_ || !(rheology_.is_bingham() || material_.dynamic_viscosity > 0.0)) return {};
+  if (!implicit_ || !viscous_material()) return {};
   if (kernel_type_ == KernelType::cubic_spline) mirror_weights(CubicSplineKernel(h_));
   else mirror_weights(WendlandC2Kernel(h_));
   const long nf = static_cast<long>(P.fluid);

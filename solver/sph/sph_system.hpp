@@ -161,6 +161,8 @@ class SphSystem {
 
  private:
   template <class K> void mirror_weights(const K& kernel);
+  // Has the material a laminar viscous term (Eq. 21, or a Newtonian mu > 0)?
+  bool viscous_material() const { return rheology_.is_bingham() || material_.dynamic_viscosity > 0.0; }
   template <class K> void rates(const K& kernel);
   void generate(const Scene& scene);
 

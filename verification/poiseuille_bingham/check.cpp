@@ -116,6 +116,11 @@ double morris_series(double y, double t, const Newtonian& n) {
 struct Bingham {
   double H, G, tau0, eta0, k;
 };
+// The closed form's parameters of a channel scene of half-width H.
+Bingham bingham_of(const Scene& scene, double H) {
+  const MaterialParams& m = *scene.material;
+  return {H, scene.sph->body_acceleration[0] * m.reference_density, m.yield_stress, m.eta0, m.consistency};
+}
 double bingham_steady(double y, const void* c) {
   const auto* b = static_cast<const Bingham*>(c);
   const double a = std::fabs(y), y0 = b->tau0 / b->G, gc = b->tau0 / b->eta0;
@@ -221,19 +226,13 @@ CaseResult run_poiseuille_bingham(const CaseContext& ctx) {
                        "worst relative L2 error against the series of Morris et al. 1997 at t = 0.05, 0.1, 0.2, 0.5 s (40 rows)"});
 
   // 2. Bingham with the paper's parameter shape (eta0 < k).
-  const Scene bing_scene = read_scene(ctx.case_dir / "bingham_paper.toml");
-  const MaterialParams& bm = *bing_scene.material;
   const double H_b = 1.0e-3;
-  const Bingham bing{H_b, bing_scene.sph->body_acceleration[0] * bm.reference_density, bm.yield_stress, bm.eta0,
-                     bm.consistency};
+  const Bingham bing = bingham_of(read_scene(ctx.case_dir / "bingham_paper.toml"), H_b);
   const Study bs = run_study("bingham_paper", ctx.case_dir / "bingham_paper.toml", H_b, bingham_steady, &bing, ctx);
   add_study_metrics("bingham_paper", bs, r);
 
   // 3. Near-ideal Bingham plug (eta0 = 1000 k), viscous term implicit.
-  const Scene plug_scene = read_scene(ctx.case_dir / "bingham_plug.toml");
-  const MaterialParams& pm = *plug_scene.material;
-  const Bingham plug{H_b, plug_scene.sph->body_acceleration[0] * pm.reference_density, pm.yield_stress, pm.eta0,
-                     pm.consistency};
+  const Bingham plug = bingham_of(read_scene(ctx.case_dir / "bingham_plug.toml"), H_b);
   const Study gs = run_study("bingham_plug", ctx.case_dir / "bingham_plug.toml", H_b, bingham_steady, &plug, ctx);
   add_study_metrics("bingham_plug", gs, r);
 
