@@ -99,31 +99,18 @@ add_test(NAME determinism_threads_cli
           -DOUT=${CLI_OUT}/determinism -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/same_hash.cmake)
 set_tests_properties(determinism_threads_cli PROPERTIES LABELS "unit;regression" RUN_SERIAL TRUE)
 
-# --- verification: one ctest per case, failing when its gate fails --------------------------
+# --- verification: one ctest per case, failing when its gate or its regression fails -------
 # --- regression: its series against the blessed reference in reference_data/<case>/ --------
-set(SPHFDEM_CASES hugoniot_eos central_difference_stability poiseuille_bingham cohesive_single_element fdem_patch block_impact fdem_dam hydrostatic_wall moriguchi_flume)
-# Cases that take minutes run under the heavy label, outside the README's test command.
-set(SPHFDEM_HEAVY_CASES poiseuille_bingham hydrostatic_wall moriguchi_flume)
-foreach(case IN LISTS SPHFDEM_CASES)
-  add_test(NAME verify_${case}
-    COMMAND ${SPHFDEM_BIN} verify ${case} --reports ${CMAKE_BINARY_DIR}/ctest-reports/${case})
-  set(labels verification)
-  if(case IN_LIST SPHFDEM_HEAVY_CASES)
-    set(labels "verification;heavy")
-  endif()
-  set_tests_properties(verify_${case} PROPERTIES LABELS "${labels}" FIXTURES_SETUP outputs_${case} TIMEOUT 1800
-                       RUN_SERIAL TRUE)
-  if(EXISTS ${CMAKE_SOURCE_DIR}/reference_data/${case}/regression/BLESSED.json)
-    add_test(NAME regression_${case}
-      COMMAND ${SPHFDEM_BIN} compare ${CMAKE_BINARY_DIR}/ctest-reports/${case}/${case}/regression
-              ${CMAKE_SOURCE_DIR}/reference_data/${case}/regression)
-    set(labels regression)
-    if(case IN_LIST SPHFDEM_HEAVY_CASES)
-      set(labels "regression;heavy")
-    endif()
-    set_tests_properties(regression_${case} PROPERTIES LABELS "${labels}" FIXTURES_REQUIRED outputs_${case})
-  endif()
-endforeach()
+# The cases, and which are heavy, come from the harness's registry (case.cpp) when ctest starts.
+set(SPHFDEM_BIN_PATH ${CMAKE_BINARY_DIR}/bin/sphfdem)
+configure_file(cli/verification_cases.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/verification_cases.cmake @ONLY)
+set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES ${CMAKE_CURRENT_BINARY_DIR}/verification_cases.cmake)
+
+# --- sphfdem report says plainly when a folder mixes revisions or misses cases (exit 1) --------
+add_test(NAME cli_report_marks_mixed_revisions
+  COMMAND ${CMAKE_COMMAND} -DSPHFDEM=${SPHFDEM_BIN} -DSOURCE=${CMAKE_SOURCE_DIR}
+          -DWORK=${CLI_OUT}/mixed -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/report_mixed_revisions.cmake)
+set_tests_properties(cli_report_marks_mixed_revisions PROPERTIES LABELS unit)
 
 # --- ParaView reads our XDMF (only where ParaView is installed; it is not a build dependency) --
 find_program(SPHFDEM_PVPYTHON pvpython)

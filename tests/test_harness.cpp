@@ -9,6 +9,7 @@
 #include "harness/case.hpp"
 #include "harness/compare.hpp"
 #include "harness/report.hpp"
+#include "hugoniot_eos/piston_shock.hpp"
 #include "io/csv_series.hpp"
 #include "io/json_file.hpp"
 #include "test_support.hpp"
@@ -134,6 +135,108 @@ TEST(Bless, RecordsReasonAndRefusesFailingCases) {
   ASSERT_EQ(b["history"].size(), 1u);
   EXPECT_EQ(b["history"][0]["reason"], "first reference");
   EXPECT_TRUE(std::filesystem::exists(ref / "regression" / "s.csv"));
+}
+
+TEST(Bless, RefusesResultsOfUncommittedCode) {
+  test::TempDir dir("bless_dirty");
+  const auto report = dir / "reports" / "c";
+  const auto ref = dir / "reference_data" / "c";
+  std::filesystem::create_directories(report / "regression");
+  write_csv(report / "regression" / "s.csv", {"t"}, {{1.0}});
+  write_json(report / "result.json", {{"status", "pass"}, {"program", {{"git_revision", "abc-dirty"}}}});
+  EXPECT_THROW(bless_case("c", report, ref, "from a dirty tree", false), Error);
+  EXPECT_FALSE(std::filesystem::exists(ref / "regression" / "BLESSED.json"));
+  bless_case("c", report, ref, "from a dirty tree, on purpose", false, true);
+  EXPECT_EQ(read_json(ref / "regression" / "BLESSED.json")["git_revision"], "abc-dirty");
+}
+
+// The drift a regression harness exists to catch: the cohesive law's key numbers moved by
+// 0.4 %, far inside its 0.5 % closed-form gates. The case, summary.json and the exit code must
+// all fail; the blessed tolerances, not the ones the case declares today, decide.
+TEST(RegressionDrift, FailsTheCaseTheSummaryAndTheExitCode) {
+  test::TempDir dir("drift");
+  const std::string name = "cohesive_single_element";
+  VerifyOptions o;
+  o.root = SPHFDEM_SOURCE_DIR;
+  o.threads = 1;
+  o.reports_dir = dir / "first";
+  o.references_dir = dir / "no_references";
+  ASSERT_EQ(run_verification({name}, o), 0) << "the case must pass its gates, unblessed";
+  EXPECT_EQ(read_json(dir / "first" / name / "result.json")["regression_status"], "unblessed");
+
+  // A reference made from that run, as bless makes it (series and their tolerances).
+  const auto refs = dir / "references";
+  const auto blessed = refs / name / "regression";
+  std::filesystem::create_directories(blessed);
+  for (const auto& e : std::filesystem::directory_iterator(dir / "first" / name / "regression"))
+    std::filesystem::copy_file(e.path(), blessed / e.path().filename());
+  ASSERT_TRUE(std::filesystem::exists(blessed / "key_numbers.csv"));
+  ASSERT_TRUE(std::filesystem::exists(blessed / "compare.json"));
+  o.references_dir = refs;
+  o.reports_dir = dir / "same";
+  EXPECT_EQ(run_verification({name}, o), 0);
+  EXPECT_EQ(read_json(dir / "same" / name / "result.json")["regression_status"], "pass");
+
+  // The reference's peak traction of one path 0.4 % away from what the solver gives.
+  CsvTable t = read_csv(blessed / "key_numbers.csv");
+  t.rows[2][t.column("peak_traction [Pa]")] *= 1.004;
+  write_csv(blessed / "key_numbers.csv", t.columns, t.rows);
+  o.reports_dir = dir / "drift";
+  EXPECT_EQ(run_verification({name}, o), 1);
+  const auto result = read_json(dir / "drift" / name / "result.json");
+  EXPECT_EQ(result["gates_status"], "pass");
+  EXPECT_EQ(result["regression_status"], "fail");
+  EXPECT_EQ(result["status"], "fail");
+  EXPECT_EQ(read_json(dir / "drift" / "summary.json")["status"], "fail");
+  EXPECT_EQ(read_json(dir / "drift" / "summary.json")["cases"][0]["status"], "fail");
+
+  // The blessed compare.json decides: loosened there to 1 %, the same drift passes, although
+  // the case itself declares 1e-9.
+  write_json(blessed / "compare.json", {{"key_numbers.csv", {{"rtol", 0.01}, {"atol", 0.0}}}});
+  o.reports_dir = dir / "loose";
+  EXPECT_EQ(run_verification({name}, o), 0);
+  const auto loose = read_json(dir / "loose" / name / "result.json");
+  EXPECT_EQ(loose["regression_status"], "pass");
+  EXPECT_EQ(loose["regression"][0]["rtol"], 0.01);
+  EXPECT_TRUE(loose["regression"][0].contains("tolerance_note"));
+}
+
+TEST(Summary, MarksMissingCasesMixedAndUncommittedRevisions) {
+  test::TempDir dir("summary");
+  auto result = [&](const std::string& name, const std::string& revision) {
+    std::filesystem::create_directories(dir / name);
+    write_json(dir / name / "result.json",
+               {{"case", name}, {"description", "d"}, {"status", "pass"}, {"threads", 1}, {"wall_s", 1.0},
+                {"steps", 1}, {"particles", 1}, {"state_hash", "00"}, {"program", {{"git_revision", revision}}},
+                {"metrics", nlohmann::json::array()}, {"plots", nlohmann::json::array()},
+                {"regression", nlohmann::json::array()}, {"notes", nlohmann::json::array()}});
+  };
+  for (const auto& c : all_cases()) result(c.name, "0123456789ab");
+  EXPECT_EQ(write_summary_and_report(dir.path()).status, "pass");
+  result("fdem_patch", "ba9876543210");
+  SummaryStatus s = write_summary_and_report(dir.path());
+  EXPECT_EQ(s.status, "incomplete");
+  ASSERT_EQ(s.problems.size(), 1u);
+  EXPECT_NE(s.problems[0].find("2 revisions"), std::string::npos) << s.problems[0];
+  EXPECT_NE(test::read_file(dir / "report.md").find("INCOMPLETE"), std::string::npos);
+  result("fdem_patch", "0123456789ab-dirty");
+  std::filesystem::remove_all(dir / "hugoniot_eos");
+  s = write_summary_and_report(dir.path());
+  EXPECT_EQ(s.status, "incomplete");
+  EXPECT_EQ(s.problems.size(), 3u);  // missing, two revisions, and one of them uncommitted
+  EXPECT_EQ(read_json(dir / "summary.json")["missing_cases"], nlohmann::json({"hugoniot_eos"}));
+}
+
+// The shock's density is gated on its jump: water's jump is 0.7 % of rho1, so a gate of 0.5 %
+// of rho1 let a jump 75 % wrong pass.
+TEST(PistonShock, ADensityJumpTenPercentWrongFails) {
+  const double rho0 = 1000.0, rho1 = 1006.7208817796894;
+  EXPECT_TRUE(post_shock_density_jump_metric(rho1, rho0, rho1).pass);
+  EXPECT_TRUE(post_shock_density_jump_metric(rho0 + 1.01 * (rho1 - rho0), rho0, rho1).pass);
+  EXPECT_FALSE(post_shock_density_jump_metric(rho0 + 1.10 * (rho1 - rho0), rho0, rho1).pass);
+  EXPECT_FALSE(post_shock_density_jump_metric(rho0 + 0.90 * (rho1 - rho0), rho0, rho1).pass);
+  EXPECT_FALSE(post_shock_density_jump_metric(rho0 + 0.25 * (rho1 - rho0), rho0, rho1).pass);
+  EXPECT_FALSE(post_shock_density_jump_metric(NAN, rho0, rho1).pass);
 }
 
 TEST(Registry, CasesAreUniqueAndHaveReadmes) {

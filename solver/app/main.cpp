@@ -6,7 +6,8 @@
 //   sphfdem compare A B                           diff two runs' series with the case tolerances
 //   sphfdem bless CASE --reason TEXT              make the current outputs a regression reference
 //   sphfdem schema                                every scene key: type, unit, range, default, doc
-//   sphfdem report                                regenerate summary.json and report.md
+//   sphfdem report                                regenerate summary.json and report.md (exit 1
+//                                                 unless complete, passing, one committed revision)
 #include <CLI/CLI.hpp>
 
 #include <cstdio>
@@ -92,6 +93,9 @@ int main(int argc, char** argv) {
   verify->add_option("cases", case_names, "cases to run (default: every case not labelled heavy)");
   verify->add_option("--reports", reports_dir, "report folder (default: <root>/reports)");
   verify->add_option("--root", root, "source tree holding verification/ and reference_data/");
+  std::filesystem::path references_dir;
+  verify->add_option("--references", references_dir,
+                     "blessed references to compare against (default: <root>/reference_data)");
   verify->add_option("--threads", verify_threads, "OpenMP threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   verify->add_flag("--heavy", heavy, "include heavy cases when no case is named");
   verify->add_flag("--list", list, "list the cases and exit");
@@ -115,6 +119,9 @@ int main(int argc, char** argv) {
   bless->add_option("--reports", reports_dir, "report folder (default: <root>/reports)");
   bless->add_option("--root", root, "source tree holding verification/ and reference_data/");
   bless->add_flag("--force", force, "bless even though the case does not pass");
+  bool allow_dirty = false;
+  bless->add_flag("--allow-dirty", allow_dirty,
+                  "bless results of a build from uncommitted code (its revision cannot be checked out)");
 
   auto* bench = app.add_subcommand("bench", "run benchmarks (throughput), write reports/benchmarks and the report");
   std::vector<std::string> bench_names;
@@ -171,7 +178,7 @@ int main(int argc, char** argv) {
           std::printf("%-32s %s%s\n", c.name.c_str(), c.summary.c_str(), c.heavy ? " [heavy]" : "");
         return 0;
       }
-      verification::VerifyOptions options{root, reports_dir, verify_threads, !verbose, heavy};
+      verification::VerifyOptions options{root, reports_dir, references_dir, verify_threads, !verbose, heavy};
       const int rc = verification::run_verification(case_names, options);
       std::printf("reports in %s (report.md, summary.json)\n", reports_dir.string().c_str());
       return rc;
@@ -188,7 +195,7 @@ int main(int argc, char** argv) {
     }
     if (*bless) {
       verification::bless_case(bless_case_name, reports_dir / bless_case_name,
-                               root / "reference_data" / bless_case_name, reason, force);
+                               root / "reference_data" / bless_case_name, reason, force, allow_dirty);
       std::printf("blessed %s into %s\n", bless_case_name.c_str(),
                   (root / "reference_data" / bless_case_name / "regression").string().c_str());
       return 0;
@@ -205,10 +212,12 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (*report) {
-      verification::write_summary_and_report(reports_dir);
-      std::printf("wrote %s and %s\n", (reports_dir / "summary.json").string().c_str(),
-                  (reports_dir / "report.md").string().c_str());
-      return 0;
+      const auto summary = verification::write_summary_and_report(reports_dir);
+      for (const auto& p : summary.problems) std::fprintf(stderr, "sphfdem report: %s\n", p.c_str());
+      std::printf("wrote %s and %s: %s\n", (reports_dir / "summary.json").string().c_str(),
+                  (reports_dir / "report.md").string().c_str(), summary.status.c_str());
+      // 1 unless the folder is a complete, passing report of one committed revision.
+      return summary.status == "pass" ? 0 : 1;
     }
     std::cout << app.help() << "\n";
     return 0;

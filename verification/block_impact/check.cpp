@@ -79,12 +79,24 @@ CaseResult run_block_impact(const CaseContext& ctx) {
       if (!p.fixed_nodes[i]) momentum += sys.node_mass(i) * Vec3(v[3 * i], v[3 * i + 1], v[3 * i + 2]);
     return 0.5 * momentum.squaredNorm() / falling_mass;
   };
-  double worst_gain = -INFINITY, deepest = 0.0, first_contact = -1.0;
+  double worst_gain = -INFINITY, deepest = 0.0, deepest_geometric = 0.0, first_contact = -1.0;
+  // The slab's top face, z = 0.5 m over [0, 2] x [0, 2]: how deep the block's nodes go below it
+  // is measured here from their positions, independently of the contact's own bookkeeping.
+  auto depth_below_slab_top = [&](const std::vector<double>& u) {
+    double depth = 0.0;
+    for (std::size_t i = 0; i < mesh.nodes.size(); ++i) {
+      if (p.fixed_nodes[i]) continue;
+      const Vec3 x = mesh.nodes[i] + Vec3(u[3 * i], u[3 * i + 1], u[3 * i + 2]);
+      if (x.x() >= 0.0 && x.x() <= 2.0 && x.y() >= 0.0 && x.y() <= 2.0) depth = std::max(depth, 0.5 - x.z());
+    }
+    return depth;
+  };
   std::vector<std::vector<double>> trace;
   for (long n = 1; n <= steps; ++n) {
     cd.step();
     SPHFDEM_REQUIRE(instability, sys.health().empty(), "block_impact: " << sys.health());
     deepest = std::max(deepest, sys.contact()->max_penetration());
+    deepest_geometric = std::max(deepest_geometric, depth_below_slab_top(cd.displacement()));
     if (first_contact < 0.0) {
       for (std::size_t i = 0; i < mesh.nodes.size(); ++i)
         if (!p.fixed_nodes[i] && mesh.nodes[i].z() + cd.displacement()[3 * i + 2] <= 0.5) first_contact = cd.time();
@@ -105,10 +117,19 @@ CaseResult run_block_impact(const CaseContext& ctx) {
   const double rest_gap = trace.back()[1];
   write_csv(ctx.report_dir / "impact.csv",
             {"time_s", "gap_m", "kinetic_over_drop", "energy_change_over_drop", "contacts"}, trace);
+  // Regression: the whole impact history (every 20th step). Its energies are fractions of m g h,
+  // compared to 1e-9 of it; the gap to 1e-12 m.
+  write_csv(ctx.report_dir / "regression" / "impact.csv",
+            {"time_s", "gap_m", "kinetic_over_drop", "energy_change_over_drop", "contacts"}, trace);
+  r.regression.push_back({"impact", 1e-9, 1e-12});
 
-  r.metrics.push_back({"max_penetration_over_element_size", deepest / element_size, 0.0, 0.0, 0.01, "max", "1",
-                       "analytic", "deepest node-to-face penetration over the run / smallest tetrahedron altitude (" +
-                                       std::to_string(element_size) + " m)"});
+  r.metrics.push_back({"max_penetration_over_element_size", deepest_geometric / element_size, 0.0, 0.0, 0.01, "max",
+                       "1", "analytic",
+                       "deepest position of a block node below the slab's top face over the run (measured from the "
+                       "nodes' positions at every step) / smallest tetrahedron altitude (" +
+                           std::to_string(element_size) + " m)"});
+  r.notes.push_back("the contact's own record of its deepest penetration (both ways, node to face): " +
+                    std::to_string(deepest / element_size) + " of the element size");
   r.metrics.push_back({"energy_gain_over_drop_energy", worst_gain, 0.0, 0.0, 1e-3, "max", "1", "analytic",
                        "largest rise of kinetic + gravity + elastic + contact energy above its start, over m g h"});
   r.metrics.push_back({"final_rigid_kinetic_over_drop_energy", final_ke, 0.0, 0.0, 1e-3, "max", "1", "analytic",

@@ -174,8 +174,11 @@ SystemStudy study(const std::string& label, Model model, std::vector<double> u0,
   s.measured = measure_critical_step(model, note);
   if (!note.empty()) r.notes.push_back(label + ": " + note);
 
-  const GrowthRun below = growth_run(*model.system, model.u0, model.v0, 0.98 * s.measured, true);
-  const GrowthRun above = growth_run(*model.system, model.u0, model.v0, 1.02 * s.measured, true);
+  // The growth runs straddle the exact limit, not the bisected one: at 0.98 and 1.02 of the
+  // bisected step they would only repeat the bisection's own criterion (bounded below it,
+  // growing above it), while at 0.98 and 1.02 of 2/omega_max they test the theory.
+  const GrowthRun below = growth_run(*model.system, model.u0, model.v0, 0.98 * exact, true);
+  const GrowthRun above = growth_run(*model.system, model.u0, model.v0, 1.02 * exact, true);
   write_csv(ctx.report_dir / ("growth_" + label + "_098.csv"), {"step", "envelope_ratio"}, below.trace);
   write_csv(ctx.report_dir / ("growth_" + label + "_102.csv"), {"step", "envelope_ratio"}, above.trace);
 
@@ -193,15 +196,16 @@ SystemStudy study(const std::string& label, Model model, std::vector<double> u0,
                        "bisected " + seconds(s.measured) + " against 2/omega_max = " + seconds(exact)});
   r.metrics.push_back({label + "_amplitude_drift_at_0.98", std::fabs(below.envelope_last / below.envelope_first - 1.0),
                        0.0, 0.0, bounded_tolerance, "max", "1", "analytic",
-                       "|max|u| over the last 1000 of 10^4 steps / over the first 1000 - 1| at 0.98 dt_crit"});
+                       "|max|u| over the last 1000 of 10^4 steps / over the first 1000 - 1| at 0.98 x 2/omega_max"});
   r.metrics.push_back({label + "_growth_at_1.02", above.max_growth, 0.0, 0.0, 10.0, "min", "1", "analytic",
-                       "largest max|u| / initial max|u|, at 1.02 dt_crit (run stopped at 1e8 times the first 1000 steps' envelope)"});
-  r.metrics.push_back({label + "_estimate_over_critical", s.estimate / s.measured, 0.0, 0.0,
-                       1.0 + 2.0 * bisection_resolution, "max", "1", "analytic",
-                       "solver's estimate before the safety factor / measured critical step; margin = 1 - value "
-                       "(tolerance is 1 plus the bisection resolution)"});
-  r.metrics.push_back({label + "_used_step_over_critical", s.used / s.measured, 0.0, 0.0, 1.0, "max", "1",
-                       "analytic", "the step the solver takes by default (dt_safety x estimate) / measured critical step"});
+                       "largest max|u| / initial max|u|, at 1.02 x 2/omega_max (run stopped at 1e8 times the first "
+                       "1000 steps' envelope)"});
+  r.metrics.push_back({label + "_estimate_over_critical", s.estimate / exact, 0.0, 0.0, 1.0 + 1e-12, "max", "1",
+                       "analytic",
+                       "solver's estimate before the safety factor / 2/omega_max of the check's eigen-solve; margin = "
+                       "1 - value (tolerance: 1 plus round-off, for the lone spring whose estimate is exact)"});
+  r.metrics.push_back({label + "_used_step_over_critical", s.used / exact, 0.0, 0.0, 1.0, "max", "1", "analytic",
+                       "the step the solver takes by default (dt_safety x estimate) / 2/omega_max"});
   return s;
 }
 
@@ -431,6 +435,15 @@ CaseResult run_central_difference_stability(const CaseContext& ctx) {
   }
   r.notes.push_back("growth runs start from a single mode (the spring's only mode; the bar's highest, from the "
                     "independent eigen-solve); the full-pipeline bar runs start from the scene's random field");
+  // Regression: each system's steps. A change of the solver's estimate (Eq. 32 or the element
+  // bound) shows here even while it stays below the limit.
+  std::vector<std::vector<double>> steps_table;
+  for (const SystemStudy* s : {&s1, &s2, &s3, &s4})
+    steps_table.push_back({static_cast<double>(steps_table.size()), s->exact, s->measured, s->estimate, s->used});
+  write_csv(ctx.report_dir / "regression" / "critical_steps.csv",
+            {"system (spring, bar, tet_block, cohesive_link)", "exact [s]", "bisected [s]", "estimate [s]", "used [s]"},
+            steps_table);
+  r.regression.push_back({"critical_steps", 1e-9, 0.0});
 
   // 6. Plots: amplification against dt / dt_exact, and the envelopes at 0.98 and 1.02.
   Plot sweep;

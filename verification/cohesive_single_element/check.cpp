@@ -64,8 +64,9 @@ struct Measured {
   double peak = 0.0, peak_tn = 0.0, peak_ts = 0.0;
   double initiation = -1.0, failure = -1.0;
   double work_normal = 0.0, work_shear = 0.0;
-  double unload_slope = 0.0, unload_damage = 0.0;
+  double unload_slope = 0.0, unload_damage = 0.0, unload_from = 0.0;
   double dissipated = 0.0, mode_mix = -2.0;
+  long evaluations = 0;                    // force evaluations along the path
   std::vector<std::vector<double>> curve;  // dm, t_m, exact
 };
 
@@ -110,6 +111,8 @@ Measured drive(FdemSystem& sys, const Run& run, const Exact& ex, double K, State
 
   double prev_n = 0.0, prev_s = 0.0, prev_tn = 0.0, prev_ts = 0.0;
   double unload_t0 = 0.0;
+  out.evaluations = static_cast<long>(path.size());
+  out.unload_from = s_mid;
   for (std::size_t step = 0; step < path.size(); ++step) {
     const double s = path[step];
     const Vec3 d = s * dir;
@@ -167,7 +170,10 @@ CaseResult run_cohesive_single_element(const CaseContext& ctx) {
   const BlockMesh mesh = box_blocks(Vec3(0, 0, 0), Vec3(1, 1, 2), {1, 1, 2});
   SPHFDEM_VERIFY(mesh.interfaces.size() == 2, "two cubes should share two interface triangles");
   StateHash hash;
-  long evaluations = 0;
+  long evaluations = 0, steps = 0;
+  // Regression: every path's key numbers, so that a change of the law shows at 1e-9 even where
+  // the closed-form gates (0.5 %) would let it through.
+  std::vector<std::vector<double>> key_numbers;
   const std::vector<Run> runs = {{"mode_I", 0.0, false},   {"beta_0.5", 0.5, false}, {"beta_1", 1.0, false},
                                  {"beta_2", 2.0, false},   {"mode_II", 0.0, true}};
   struct Material {
@@ -198,6 +204,10 @@ CaseResult run_cohesive_single_element(const CaseContext& ctx) {
         const Exact ex = exact_law(c, criterion, exponent, run.beta, run.mode_two);
         const Measured ms = drive(sys, run, ex, c.stiffness, hash);
         evaluations += static_cast<long>(ms.curve.size());
+        steps += ms.evaluations;
+        key_numbers.push_back({static_cast<double>(key_numbers.size()), ms.peak, ms.initiation, ms.failure,
+                               ms.work_normal, ms.work_shear, ms.unload_slope, ms.unload_damage, ms.dissipated,
+                               ms.mode_mix});
         const std::string label = group + "/" + run.label;
         track(std::fabs(ms.peak - ex.peak) / ex.peak, worst_peak, at_peak, label);
         track(std::fabs(ms.initiation - ex.dm0) / ex.dm0, worst_init, at_init, label);
@@ -205,7 +215,12 @@ CaseResult run_cohesive_single_element(const CaseContext& ctx) {
         const double work = ms.work_normal + ms.work_shear;
         track(std::fabs(work - ex.energy) / ex.energy, worst_energy, at_energy, label);
         track(std::fabs(ms.dissipated - work) / work, worst_account, at_account, label);
-        const double slope_exact = (1.0 - ms.unload_damage) * c.stiffness;
+        // The bilinear law's damage at the turning point, from the closed form (Camanho & Davila
+        // 2002, Eq. 23 of the paper): D = dmf (dm - dm0) / (dm (dmf - dm0)); unloading follows
+        // the secant (1 - D) K back to the origin.
+        const double dm = ms.unload_from;
+        const double damage_exact = ex.dmf * (dm - ex.dm0) / (dm * (ex.dmf - ex.dm0));
+        const double slope_exact = (1.0 - damage_exact) * c.stiffness;
         track(std::fabs(ms.unload_slope - slope_exact) / slope_exact, worst_slope, at_slope, label);
         // QUADS (Eq. 26) at the measured peak, from the measured tractions.
         const double quads = std::pow(std::max(ms.peak_tn, 0.0) / c.normal_strength, 2) +
@@ -271,6 +286,7 @@ CaseResult run_cohesive_single_element(const CaseContext& ctx) {
       for (std::size_t i = 0; i < mesh.nodes.size(); ++i)
         if (mesh.node_block[i] == 1) u[3 * i + 2] = closing * k / 100.0;
       sys.forces(u, f);
+      ++steps;
       for (std::size_t e = 0; e < mesh.interfaces.size(); ++e) dmax = std::max(dmax, sys.element_damage(e));
     }
     for (std::size_t i = 0; i < mesh.nodes.size(); ++i)
@@ -279,9 +295,17 @@ CaseResult run_cohesive_single_element(const CaseContext& ctx) {
     add(r, "compression_stiffness_rel_error", std::fabs(tn / (c.stiffness * closing) - 1.0), tolerance, "max",
         "traction / (K delta_n) in compression");
   }
+  write_csv(ctx.report_dir / "regression" / "key_numbers.csv",
+            {"path", "peak_traction [Pa]", "initiation [m]", "failure [m]", "work_normal [J/m^2]",
+             "work_shear [J/m^2]", "unloading_slope [Pa/m]", "damage_at_unloading [1]", "dissipated [J/m^2]",
+             "MMIXDME [1]"},
+            key_numbers);
+  r.regression.push_back({"key_numbers", 1e-9, 1e-15});
+  r.notes.push_back("key_numbers.csv rows: for weak_dam then stiff_mortar, power law then B-K, the paths mode_I, "
+                    "beta_0.5, beta_1, beta_2, mode_II");
   r.state_hash = hash.hex();
   r.particles = evaluations;
-  r.steps = 20 * increments;
+  r.steps = steps;  // force evaluations along all paths, compression included
   return r;
 }
 

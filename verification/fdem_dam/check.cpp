@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "core/error.hpp"
+#include "core/types.hpp"
 #include "harness/case.hpp"
 #include "harness/case_tools.hpp"
 #include "io/csv_series.hpp"
@@ -28,9 +29,30 @@ CaseResult run_fdem_dam(const CaseContext& ctx) {
   const RunOptions o = case_run_options(ctx, ctx.report_dir / "runs" / "dam");
   const RunSummary run = run_scene(scene, o);
   const auto& st = run.record["structure"];
-  const double box = st["box_volume"].get<double>(), volume = st["mesh_volume"].get<double>();
+  // The box from the scene; the mesh's volume summed here from the first snapshot's nodes and
+  // tetrahedra (t = 0, undeformed), not the solver's own record of either.
+  const StructureParams& sp = *scene.structure;
+  const double box = (sp.max[0] - sp.min[0]) * (sp.max[1] - sp.min[1]) * (sp.max[2] - sp.min[2]);
+  double volume = 0.0;
+  {
+    const auto snaps = snapshots_by_time(o.out_dir);
+    SPHFDEM_VERIFY(!snaps.empty() && snaps.begin()->first == 0.0, "fdem_dam: the run wrote no snapshot at t = 0");
+    const auto first = snaps.begin()->second;
+    const auto x = read_hdf5_dataset(first, "/nodes/position").values;
+    const auto cells = read_hdf5_int_dataset(first, "/cells/connectivity");
+    SPHFDEM_VERIFY(cells.size() % 4 == 0, "fdem_dam: the block snapshot's cells are not tetrahedra");
+    for (std::size_t e = 0; e < cells.size(); e += 4) {
+      const Vec3 a(x[3 * cells[e]], x[3 * cells[e] + 1], x[3 * cells[e] + 2]);
+      Vec3 d[3];
+      for (int k = 0; k < 3; ++k) {
+        const long n = cells[e + 1 + k];
+        d[k] = Vec3(x[3 * n], x[3 * n + 1], x[3 * n + 2]) - a;
+      }
+      volume += std::fabs(d[0].dot(d[1].cross(d[2]))) / 6.0;
+    }
+  }
   r.metrics.push_back({"mesh_volume_rel_error", std::fabs(volume - box) / box, 0.0, 0.0, 1e-9, "max", "1", "exact",
-                       "sum of the tetrahedra's volumes against the dam's box, 150 x 4 x 20 m"});
+                       "sum of the tetrahedra's volumes (from the t = 0 snapshot) against the scene's box, 150 x 4 x 20 m"});
 
   // Energy: kinetic + elastic + gravity potential stays at 0 (released from rest, undamped).
   const CsvTable series = read_csv(o.out_dir / "series.csv");

@@ -61,8 +61,11 @@ CaseResult run_fdem_patch(const CaseContext& ctx) {
       const Vec3 d = E * mesh.nodes[i];
       for (int k = 0; k < 3; ++k) u[3 * i + k] = d[k];
     }
-    Mat3 exact = 2.0 * rock.mu() * E;
-    exact.diagonal().array() += rock.lambda() * E.trace();
+    // Lame's parameters from the scene's E and nu, written here (not the solver's own).
+    const double young = scene.structure->youngs_modulus, nu = scene.structure->poisson_ratio;
+    const double lame_mu = young / (2.0 * (1.0 + nu)), lame_lambda = young * nu / ((1.0 + nu) * (1.0 - 2.0 * nu));
+    Mat3 exact = 2.0 * lame_mu * E;
+    exact.diagonal().array() += lame_lambda * E.trace();
     double worst = 0.0;
     for (std::size_t e = 0; e < mesh.tetrahedra.size(); ++e) {
       const auto& t = mesh.tetrahedra[e];
@@ -147,6 +150,10 @@ CaseResult run_fdem_patch(const CaseContext& ctx) {
                   omega, rock.density * omega * omega * radius * radius / rock.youngs_modulus, radius);
     r.notes.push_back(physical);
     write_csv(ctx.report_dir / "spin.csv", {"angle_deg", "max_von_mises_over_E"}, trace);
+    // Regression: the spin's trace. The stress is round-off of a rigid rotation, so it is compared
+    // to an absolute 1e-12 of E; the angle to 1e-9.
+    write_csv(ctx.report_dir / "regression" / "spin.csv", {"angle_deg", "max_von_mises_over_E"}, trace);
+    r.regression.push_back({"spin", 1e-9, 1e-12});
     r.metrics.push_back({"spin_max_von_mises_over_E", worst / rock.youngs_modulus, 0.0, 0.0, 1e-6, "max", "1",
                          "analytic",
                          "largest von Mises stress / E while the free structure turns through " +
@@ -196,6 +203,11 @@ CaseResult run_fdem_patch(const CaseContext& ctx) {
     for (std::size_t i = 0; i < tenth; ++i) first += plain[i], last += plain[plain.size() - 1 - i];
     const double drift = std::fabs(last - first) / first;
     write_csv(ctx.report_dir / "energy.csv", {"time_s", "staggered_rel_change", "plain_rel_change"}, trace);
+    // Regression: the energy's trace. The plain energy's O((omega dt)^2) fluctuation follows the
+    // stiffness and the mass, so a change of the element of 1e-6 shows here.
+    write_csv(ctx.report_dir / "regression" / "vibration_energy.csv",
+              {"time_s", "staggered_rel_change", "plain_rel_change"}, trace);
+    r.regression.push_back({"vibration_energy", 1e-9, 1e-12});
     r.metrics.push_back({"vibration_energy_rel_drift", worst, 0.0, 0.0, 1e-3, "max", "1", "analytic",
                          "largest |E(t) - E(0)| / E(0) over 10^4 steps at dt = " + std::to_string(model.dt) +
                              " s (0.9 of the stable estimate); E = 1/2 v_{n-1/2} M v_{n+1/2} + U(u_n), the energy "

@@ -20,7 +20,7 @@ const std::vector<CaseInfo>& all_cases() {
       {"central_difference_stability", "critical step of the central-difference integrator (Eq. 28-32)",
        &run_central_difference_stability, false},
       {"poiseuille_bingham", "plane Poiseuille flow, Newtonian and Bingham (Eq. 21), against closed forms",
-       &run_poiseuille_bingham, false},
+       &run_poiseuille_bingham, true},
       {"cohesive_single_element", "one cohesive interface, modes I, II and mixed, power law and B-K (Eq. 22-27, 33)",
        &run_cohesive_single_element, false},
       {"fdem_patch", "corotational tetrahedra: patch test, 90-degree spin, energy conservation", &run_fdem_patch,
@@ -30,9 +30,9 @@ const std::vector<CaseInfo>& all_cases() {
       {"fdem_dam", "the paper's 150 x 20 x 4 m check dam of Voronoi blocks under its own weight", &run_fdem_dam,
        false},
       {"hydrostatic_wall", "water at rest against a wall of tetrahedra: SPH-FDEM contact force and energy budget",
-       &run_hydrostatic_wall, false},
+       &run_hydrostatic_wall, true},
       {"moriguchi_flume", "dry sand down a 45-degree flume onto a rigid plate: impact force against the experiment",
-       &run_moriguchi_flume, false},
+       &run_moriguchi_flume, true},
   };
   return cases;
 }

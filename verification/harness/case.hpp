@@ -80,10 +80,12 @@ struct CaseInfo {
   std::string name;
   std::string summary;
   CaseFunction run;
-  bool heavy = false;
+  bool heavy = false;  // takes minutes: outside the README's test command; ctest reads this flag
 };
 
 // Every case the harness knows, in report order (an explicit list: no static registration).
+// This is the one registry: `sphfdem verify` runs it, the report checks its results against it,
+// and ctest asks it (`sphfdem verify --list`) for its tests and their heavy labels.
 const std::vector<CaseInfo>& all_cases();
 
 }  // namespace sphfdem::verification

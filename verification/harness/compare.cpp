@@ -102,7 +102,8 @@ CompareOutcome compare_paths(const std::filesystem::path& a, const std::filesyst
 }
 
 void bless_case(const std::string& case_name, const std::filesystem::path& report_case_dir,
-                const std::filesystem::path& reference_case_dir, const std::string& reason, bool force) {
+                const std::filesystem::path& reference_case_dir, const std::string& reason, bool force,
+                bool allow_dirty) {
   SPHFDEM_REQUIRE(input, !reason.empty(), "bless needs --reason: say why the reference changes");
   const auto source = report_case_dir / "regression";
   SPHFDEM_REQUIRE(input, std::filesystem::is_directory(source),
@@ -112,6 +113,11 @@ void bless_case(const std::string& case_name, const std::filesystem::path& repor
   SPHFDEM_REQUIRE(input, status == "pass" || force,
                   case_name << " has status \"" << status
                             << "\": a failing case is not blessed unless --force is given");
+  const std::string revision = result.contains("program") ? result["program"].value("git_revision", "unknown") : "unknown";
+  const bool committed = revision != "unknown" && !(revision.size() > 6 && revision.compare(revision.size() - 6, 6, "-dirty") == 0);
+  SPHFDEM_REQUIRE(input, committed || allow_dirty,
+                  case_name << "'s results come from revision \"" << revision
+                            << "\", a build of uncommitted code: commit, rebuild and verify again, or give --allow-dirty");
   const auto target = reference_case_dir / "regression";
   std::filesystem::create_directories(target);
   nlohmann::json files = nlohmann::json::array();

@@ -35,8 +35,11 @@ CompareOutcome compare_paths(const std::filesystem::path& a, const std::filesyst
                              const Tolerance& fallback, bool use_case_tolerances);
 
 // Copies reports/<case>/regression/ into reference_data/<case>/regression/ and records the
-// bless (date, git revision, reason, the case's status) in BLESSED.json there.
+// bless (date, git revision, reason, the case's status) in BLESSED.json there. Refuses a failing
+// case unless `force`, and results of a build from uncommitted code ("-dirty") unless
+// `allow_dirty`: a reference must name a revision that can be checked out.
 void bless_case(const std::string& case_name, const std::filesystem::path& report_case_dir,
-                const std::filesystem::path& reference_case_dir, const std::string& reason, bool force);
+                const std::filesystem::path& reference_case_dir, const std::string& reason, bool force,
+                bool allow_dirty = false);
 
 }  // namespace sphfdem::verification

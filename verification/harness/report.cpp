@@ -5,9 +5,11 @@
 #include <cstdio>
 #include <ctime>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "core/error.hpp"
+#include "core/threads.hpp"
 #include "harness/case.hpp"
 #include "harness/compare.hpp"
 #include "io/atomic_file.hpp"
@@ -31,22 +33,52 @@ std::string quote_gnuplot(const std::string& s) {
   return out + "'";
 }
 
+// Compares one series with its blessed reference. The tolerances are the blessed ones (the
+// reference folder's compare.json, written when it was blessed): a check.cpp edited since then
+// cannot loosen the comparison without a new bless, which records why.
 nlohmann::json regression_entry(const CaseContext& ctx, const RegressionSeries& r) {
-  const auto ref = ctx.reference_dir / "regression" / (r.name + ".csv");
-  nlohmann::json j = {{"series", r.name}, {"rtol", r.rtol}, {"atol", r.atol}};
+  const auto ref_dir = ctx.reference_dir / "regression";
+  const auto ref = ref_dir / (r.name + ".csv");
+  const auto candidate = ctx.report_dir / "regression" / (r.name + ".csv");
+  nlohmann::json j = {{"series", r.name}, {"declared_rtol", r.rtol}, {"declared_atol", r.atol}};
   if (!std::filesystem::exists(ref)) {
     j["status"] = "unblessed";
+    j["rtol"] = r.rtol, j["atol"] = r.atol;
     j["note"] = "no blessed reference yet: `sphfdem bless " + ctx.name + " --reason ...`";
     return j;
   }
-  const CompareOutcome out = compare_paths(ctx.report_dir / "regression" / (r.name + ".csv"), ref,
-                                           {r.rtol, r.atol}, false);
+  Tolerance tol{r.rtol, r.atol};
+  std::string tolerance_source = "declared by the case (the blessed compare.json has none for it)";
+  if (std::filesystem::exists(ref_dir / "compare.json")) {
+    const auto blessed = read_json(ref_dir / "compare.json");
+    const std::string file = r.name + ".csv";
+    if (blessed.contains(file)) {
+      tol = {blessed[file].value("rtol", r.rtol), blessed[file].value("atol", r.atol)};
+      tolerance_source = "blessed (reference_data/" + ctx.name + "/regression/compare.json)";
+    }
+  }
+  j["rtol"] = tol.rtol, j["atol"] = tol.atol;
+  j["tolerance_source"] = tolerance_source;
+  if (tol.rtol != r.rtol || tol.atol != r.atol) {
+    j["tolerance_note"] = "the case now declares other tolerances than the blessed ones; the blessed ones are used "
+                          "until the case is blessed again";
+  }
+  if (!std::filesystem::exists(candidate)) {
+    j["status"] = "fail";
+    j["problems"] = {r.name + ".csv was not written by this run"};
+    return j;
+  }
+  const CompareOutcome out = compare_paths(candidate, ref, tol, false);
   double worst = 0.0;
   for (const auto& c : out.columns) worst = std::max(worst, c.max_normalized);
   j["status"] = out.pass() ? "pass" : "fail";
   j["max_normalized_diff"] = worst;
   j["problems"] = out.problems;
-  const auto blessed = ctx.reference_dir / "regression" / "BLESSED.json";
+  nlohmann::json failing = nlohmann::json::array();
+  for (const auto& c : out.columns)
+    if (!c.pass) failing.push_back(c.column + " (max |diff| " + std::to_string(c.max_abs_diff) + ")");
+  if (!failing.empty()) j["failing_columns"] = failing;
+  const auto blessed = ref_dir / "BLESSED.json";
   if (std::filesystem::exists(blessed)) {
     const auto b = read_json(blessed);
     j["blessed"] = {{"date", b.value("date", "")}, {"git_revision", b.value("git_revision", "")},
@@ -96,22 +128,36 @@ std::string render_plot(const std::filesystem::path& dir, const Plot& plot) {
 }
 
 
-void write_case_result(const CaseContext& ctx, const CaseResult& r) {
+std::string write_case_result(const CaseContext& ctx, const CaseResult& r) {
   nlohmann::json metrics = nlohmann::json::array();
   for (const auto& m : r.metrics) metrics.push_back(to_json(m));
   nlohmann::json plots = nlohmann::json::array();
   for (const auto& p : r.plots) plots.push_back({{"file", p.file}, {"title", p.title}});
-  // The declared tolerances travel with the series, so bless and compare use them.
+  // The declared tolerances travel with the series, so that bless records them; the comparison
+  // itself uses the blessed ones (regression_entry).
   nlohmann::json regression = nlohmann::json::array();
+  std::string regression_status = "none";
   if (!r.regression.empty()) {
     nlohmann::json tol = nlohmann::json::object();
     for (const auto& s : r.regression) tol[s.name + ".csv"] = {{"rtol", s.rtol}, {"atol", s.atol}};
     write_json(ctx.report_dir / "regression" / "compare.json", tol);
-    for (const auto& s : r.regression) regression.push_back(regression_entry(ctx, s));
+    regression_status = "pass";
+    for (const auto& s : r.regression) {
+      regression.push_back(regression_entry(ctx, s));
+      const std::string st = regression.back()["status"];
+      if (st == "fail") regression_status = "fail";
+      else if (st == "unblessed" && regression_status == "pass") regression_status = "unblessed";
+    }
   }
+  // A drifted series fails the case however loose its physics gates are: that drift is what a
+  // regression harness exists to catch. An unblessed series does not fail it (a new case must
+  // pass before it can be blessed), but the report says so.
+  const std::string status = (r.status == "pass" && regression_status != "fail") ? "pass" : "fail";
   const nlohmann::json j = {{"case", r.name},
                             {"description", r.description},
-                            {"status", r.status},
+                            {"status", status},
+                            {"gates_status", r.status},
+                            {"regression_status", regression_status},
                             {"threads", r.threads},
                             {"wall_s", r.wall_s},
                             {"steps", r.steps},
@@ -124,6 +170,7 @@ void write_case_result(const CaseContext& ctx, const CaseResult& r) {
                             {"regression", regression},
                             {"notes", r.notes}};
   write_json(ctx.report_dir / "result.json", j);
+  return status;
 }
 
 namespace {
@@ -165,7 +212,7 @@ int run_verification(const std::vector<std::string>& names, const VerifyOptions&
     CaseContext ctx;
     ctx.name = info->name;
     ctx.case_dir = options.root / "verification" / info->name;
-    ctx.reference_dir = options.root / "reference_data" / info->name;
+    ctx.reference_dir = (options.references_dir.empty() ? options.root / "reference_data" : options.references_dir) / info->name;
     ctx.report_dir = options.reports_dir / info->name;
     ctx.threads = options.threads;
     ctx.quiet = options.quiet;
@@ -176,6 +223,9 @@ int run_verification(const std::vector<std::string>& names, const VerifyOptions&
     std::fprintf(stderr, "[verify] %s: %s\n", info->name.c_str(), info->summary.c_str());
     const auto t0 = std::chrono::steady_clock::now();
     CaseResult result;
+    // The case's own in-process work (FDEM systems it drives itself) runs on these threads; the
+    // scenes it runs through run_scene set the same count from ctx.threads.
+    const ThreadScope threads(options.threads);
     try {
       result = info->run(ctx);
     } catch (const Error& e) {
@@ -200,21 +250,38 @@ int run_verification(const std::vector<std::string>& names, const VerifyOptions&
       if (!std::filesystem::exists(ctx.report_dir / plot.file)) pass = false;
     }
     result.status = pass ? "pass" : "fail";
-    write_case_result(ctx, result);
-    all_pass = all_pass && pass;
-    std::fprintf(stderr, "[verify] %s: %s (%zu metrics, %.2f s)\n", info->name.c_str(), result.status.c_str(),
-                 result.metrics.size(), result.wall_s);
+    if (result.threads == 0) result.threads = threads.count();  // the in-process cases run on the scope's threads
+    const std::string status = write_case_result(ctx, result);
+    all_pass = all_pass && status == "pass";
+    std::fprintf(stderr, "[verify] %s: %s (%zu metrics: %s; regression: %s; %.2f s)\n", info->name.c_str(),
+                 status.c_str(), result.metrics.size(), result.status.c_str(),
+                 read_json(ctx.report_dir / "result.json")["regression_status"].get<std::string>().c_str(),
+                 result.wall_s);
     for (const auto& m : result.metrics) {
       std::fprintf(stderr, "           %-4s %-48s %.6g (tolerance %.3g, %s)\n", m.pass ? "ok" : "FAIL",
                    m.name.c_str(), m.value, m.tolerance, m.kind.c_str());
     }
+    for (const auto& g : read_json(ctx.report_dir / "result.json")["regression"]) {
+      std::fprintf(stderr, "           %-4s regression %-37s %s (rtol %.3g, atol %.3g, %s)\n",
+                   g["status"] == "fail" ? "FAIL" : (g["status"] == "pass" ? "ok" : "--"),
+                   g["series"].get<std::string>().c_str(), g["status"].get<std::string>().c_str(),
+                   g["rtol"].get<double>(), g["atol"].get<double>(),
+                   g.contains("max_normalized_diff")
+                       ? ("max normalised difference " + fmt(g["max_normalized_diff"].get<double>())).c_str()
+                       : "no comparison");
+      if (g.contains("failing_columns"))
+        for (const auto& c : g["failing_columns"]) std::fprintf(stderr, "                drifted: %s\n", c.get<std::string>().c_str());
+      if (g.contains("problems"))
+        for (const auto& c : g["problems"]) std::fprintf(stderr, "                problem: %s\n", c.get<std::string>().c_str());
+    }
     for (const auto& n : result.notes) std::fprintf(stderr, "           note: %s\n", n.c_str());
   }
-  write_summary_and_report(options.reports_dir);
+  const SummaryStatus summary = write_summary_and_report(options.reports_dir);
+  for (const auto& p : summary.problems) std::fprintf(stderr, "[verify] report: %s\n", p.c_str());
   return all_pass ? 0 : 1;
 }
 
-void write_summary_and_report(const std::filesystem::path& reports_dir) {
+SummaryStatus write_summary_and_report(const std::filesystem::path& reports_dir) {
   std::vector<nlohmann::json> results;
   if (std::filesystem::is_directory(reports_dir)) {
     for (const auto& entry : std::filesystem::directory_iterator(reports_dir)) {
@@ -238,18 +305,49 @@ void write_summary_and_report(const std::filesystem::path& reports_dir) {
 
   nlohmann::json cases = nlohmann::json::array();
   bool all_pass = !results.empty();
+  std::set<std::string> revisions, present;
   for (const auto& r : results) {
     std::size_t passed = 0;
     for (const auto& m : r["metrics"]) passed += m.value("pass", false) ? 1 : 0;
-    cases.push_back({{"case", r["case"]}, {"status", r["status"]}, {"wall_s", r["wall_s"]},
+    const std::string revision = r.contains("program") ? r["program"].value("git_revision", "unknown") : "unknown";
+    revisions.insert(revision);
+    present.insert(r["case"].get<std::string>());
+    cases.push_back({{"case", r["case"]}, {"status", r["status"]}, {"gates_status", r.value("gates_status", "unknown")},
+                     {"regression_status", r.value("regression_status", "unknown")}, {"wall_s", r["wall_s"]},
                      {"metrics_passed", passed}, {"metrics_total", r["metrics"].size()},
-                     {"state_hash", r["state_hash"]}, {"result", r["case"].get<std::string>() + "/result.json"}});
+                     {"state_hash", r["state_hash"]}, {"git_revision", revision},
+                     {"result", r["case"].get<std::string>() + "/result.json"}});
     all_pass = all_pass && r["status"] == "pass";
   }
+  // A report speaks for one build of committed code and for every registered case; anything
+  // else is said plainly, in summary.json and at the top of report.md.
+  SummaryStatus out;
+  std::vector<std::string> missing;
+  for (const auto& c : all_cases())
+    if (!present.count(c.name)) missing.push_back(c.name);
+  if (!missing.empty()) {
+    std::string list;
+    for (const auto& m : missing) list += (list.empty() ? "" : ", ") + m;
+    out.problems.push_back("registered cases without a result here: " + list);
+  }
+  if (revisions.size() > 1) {
+    std::string list;
+    for (const auto& r : results)
+      list += (list.empty() ? "" : ", ") + r["case"].get<std::string>() + " " + r["program"].value("git_revision", "unknown");
+    out.problems.push_back("the results come from " + std::to_string(revisions.size()) + " revisions: " + list);
+  }
+  for (const auto& rev : revisions) {
+    if (rev == "unknown" || (rev.size() > 6 && rev.compare(rev.size() - 6, 6, "-dirty") == 0))
+      out.problems.push_back("revision " + rev + " is not a committed revision: the code that ran cannot be checked out");
+  }
+  out.status = !all_pass ? "fail" : (out.problems.empty() ? "pass" : "incomplete");
   const std::string now = utc_now();
   write_json(reports_dir / "summary.json", {{"generated", now},
                                            {"program", program_info()},
-                                           {"status", all_pass ? "pass" : "fail"},
+                                           {"status", out.status},
+                                           {"revisions", std::vector<std::string>(revisions.begin(), revisions.end())},
+                                           {"missing_cases", missing},
+                                           {"problems", out.problems},
                                            {"cases", cases}});
 
   const nlohmann::json prog = program_info();
@@ -259,14 +357,24 @@ void write_summary_and_report(const std::filesystem::path& reports_dir) {
      << prog["git_revision"].get<std::string>() << ", " << prog["compiler"].get<std::string>() << ", "
      << prog["build_type"].get<std::string>() << " build). This file is written by `sphfdem verify` from the "
      << "`result.json` files beside it; do not edit it by hand.\n\n"
-     << "Overall: **" << (all_pass ? "pass" : "FAIL") << "**\n\n"
-     << "| case | status | metrics passed | wall time [s] | threads | steps | size | state hash |\n"
-     << "|---|---|---|---|---|---|---|---|\n";
+     << "Overall: **" << (out.status == "pass" ? "pass" : out.status == "fail" ? "FAIL" : "INCOMPLETE") << "**\n\n";
+  if (!out.problems.empty()) {
+    md << "> **This report is not a complete verification of one committed revision:**\n";
+    for (const auto& p : out.problems) md << "> - " << p << "\n";
+    md << "\n";
+  }
+  md << "Results: revision" << (revisions.size() > 1 ? "s " : " ");
+  for (auto it = revisions.begin(); it != revisions.end(); ++it) md << (it == revisions.begin() ? "" : ", ") << "`" << *it << "`";
+  md << ".\n\n"
+     << "| case | status | metrics passed | regression | wall time [s] | threads | steps | size | state hash |\n"
+     << "|---|---|---|---|---|---|---|---|---|\n";
   for (std::size_t i = 0; i < results.size(); ++i) {
     const auto& r = results[i];
     md << "| [" << r["case"].get<std::string>() << "](#" << r["case"].get<std::string>() << ") | "
        << (r["status"] == "pass" ? "pass" : "**FAIL**") << " | " << cases[i]["metrics_passed"] << " / "
-       << cases[i]["metrics_total"] << " | " << fmt(r["wall_s"].get<double>()) << " | " << r["threads"] << " | "
+       << cases[i]["metrics_total"] << " | "
+       << (cases[i]["regression_status"] == "fail" ? std::string("**FAIL**") : cases[i]["regression_status"].get<std::string>())
+       << " | " << fmt(r["wall_s"].get<double>()) << " | " << r["threads"] << " | "
        << r["steps"] << " | " << r["particles"] << " | `" << r["state_hash"].get<std::string>() << "` |\n";
   }
   md << "\n## Metrics\n\n"
@@ -295,9 +403,12 @@ void write_summary_and_report(const std::filesystem::path& reports_dir) {
     }
     if (!r["regression"].empty()) {
       md << "Regression against blessed references (`reference_data/" << name << "/regression/`):\n\n"
-         << "| series | status | max normalised difference | blessed | reason |\n|---|---|---|---|---|\n";
+         << "| series | status | rtol | atol | max normalised difference | blessed | reason |\n|---|---|---|---|---|---|---|\n";
       for (const auto& g : r["regression"]) {
-        md << "| " << g["series"].get<std::string>() << " | " << g["status"].get<std::string>() << " | "
+        md << "| " << g["series"].get<std::string>() << " | "
+           << (g["status"] == "fail" ? std::string("**FAIL**") : g["status"].get<std::string>()) << " | "
+           << (g.contains("rtol") ? fmt(g["rtol"].get<double>()) : "-") << " | "
+           << (g.contains("atol") ? fmt(g["atol"].get<double>()) : "-") << " | "
            << (g.contains("max_normalized_diff") ? fmt(g["max_normalized_diff"].get<double>()) : "-") << " | "
            << (g.contains("blessed") ? g["blessed"]["date"].get<std::string>() + " " +
                                             g["blessed"]["git_revision"].get<std::string>()
@@ -378,6 +489,7 @@ void write_summary_and_report(const std::filesystem::path& reports_dir) {
        << "; 2 threads over 1 on the finest: " << fmt(b["speedup_2_threads_largest"].get<double>()) << ".\n";
   }
   write_text_atomically(reports_dir / "report.md", md.str());
+  return out;
 }
 
 }  // namespace sphfdem::verification

@@ -10,13 +10,13 @@
 #include "core/error.hpp"
 #include "core/state_hash.hpp"
 #include "harness/case.hpp"
+#include "hugoniot_eos/piston_shock.hpp"
 #include "io/csv_series.hpp"
 #include "scene/scene.hpp"
 #include "sph/eos_us_up.hpp"
 
 namespace sphfdem::verification {
 
-void add_piston_shock(const CaseContext& ctx, CaseResult& r);  // piston_shock.cpp
 
 CaseResult run_hugoniot_eos(const CaseContext& ctx) {
   CaseResult r;

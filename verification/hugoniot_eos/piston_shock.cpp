@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "harness/case.hpp"
 #include "harness/case_tools.hpp"
+#include "hugoniot_eos/piston_shock.hpp"
 #include "io/csv_series.hpp"
 #include "io/hdf5_snapshot.hpp"
 #include "model/model.hpp"
@@ -58,6 +59,14 @@ double front(const Column& c, double level) {
 
 }  // namespace
 
+Metric post_shock_density_jump_metric(double rho_measured, double rho0, double rho1) {
+  // 2 %, as the shock speed: both come from the same jump conditions, and the pressure (3 %) is
+  // the jump times c^2 to first order. Measured: 0.27 % at dp = 1 mm (README.md).
+  Metric m{"post_shock_density_jump", rho_measured - rho0, rho1 - rho0, 0.0, 0.02, "rel", "kg/m^3", "analytic",
+           "mean density over the plateau at 0.4 ms minus rho0, against rho1 - rho0 = rho0 Up / (Us - Up)"};
+  return gate(m);
+}
+
 void add_piston_shock(const CaseContext& ctx, CaseResult& r) {
   const Scene scene = read_scene(ctx.case_dir / "piston.toml");
   const MaterialParams& m = *scene.material;
@@ -88,14 +97,20 @@ void add_piston_shock(const CaseContext& ctx, CaseResult& r) {
 
   r.metrics.push_back({"shock_speed", us_measured, us, 0.0, 0.02, "rel", "m/s", "analytic",
                        "front (density at (rho0 + rho1)/2) between 0.2 and 0.4 ms; Us = c0 + s Up"});
-  r.metrics.push_back({"post_shock_density", rho_measured, rho1, 0.0, 0.005, "rel", "kg/m^3", "analytic",
-                       "mean over the plateau at 0.4 ms; rho1 = rho0 Us / (Us - Up)"});
+  r.metrics.push_back(post_shock_density_jump_metric(rho_measured, rho0, rho1));
   r.metrics.push_back({"post_shock_pressure", p_measured, p1, 0.0, 0.03, "rel", "Pa", "analytic",
                        "mean over the plateau at 0.4 ms; p1 = rho0 Us Up"});
 
   std::vector<std::vector<double>> rows, exact;
   for (std::size_t k = 0; k < c2.x.size(); ++k) rows.push_back({c2.x[k], c2.p[k], c2.rho[k]});
   write_csv(ctx.report_dir / "piston_profile.csv", {"x [m]", "p [Pa]", "rho [kg/m^3]"}, rows);
+  // The key numbers for regression: a change of the shock's speed or jump shows here even
+  // where it stays inside the analytic gates.
+  write_csv(ctx.report_dir / "regression" / "piston_shock.csv",
+            {"front_0.2ms [m]", "front_0.4ms [m]", "shock_speed [m/s]", "plateau_density [kg/m^3]",
+             "plateau_pressure [Pa]"},
+            {{x1, x2, us_measured, rho_measured, p_measured}});
+  r.regression.push_back({"piston_shock", 1e-9, 0.0});
   const double xs = us * t2;
   exact = {{0.0, p1}, {piston, p1}, {xs, p1}, {xs, 0.0}, {1.0, 0.0}};
   write_csv(ctx.report_dir / "piston_exact.csv", {"x [m]", "p [Pa]"}, exact);

@@ -11,12 +11,12 @@
 #include <string>
 #include <vector>
 
+#include "core/error.hpp"
 #include "harness/case.hpp"
 #include "harness/case_tools.hpp"
 #include "io/csv_series.hpp"
 #include "model/model.hpp"
 #include "scene/scene.hpp"
-#include "sph/fluid_eos.hpp"
 
 namespace sphfdem::verification {
 
@@ -27,11 +27,16 @@ constexpr double resolutions[] = {0.02, 0.01};  // dp [m]: 15 and 30 particles o
 // The exact column: depth H at rest under gravity g with the scene's EOS, p(H) = 0,
 // dp/dz = -rho(p) g, integrated downwards by RK4 on 4000 steps. Returns the force per unit
 // width int p dz [N/m] and the mass per unit area int rho dz [kg/m^2].
-std::pair<double, double> exact_column(const FluidEos& eos, double H, double g) {
+// The EOS is inverted here from its formula, not through the solver's own FluidEos:
+// Tait, p = B ((rho/rho0)^gamma - 1) + p_b with B = rho0 c0^2 / gamma (Monaghan 1994), gives
+// rho(p) = rho0 (1 + (p - p_b) / B)^(1/gamma).
+std::pair<double, double> exact_column(const MaterialParams& m, double H, double g) {
   const int n = 4000;
   const double dz = H / n;
+  const double gamma = m.tait_gamma, B = m.reference_density * m.sound_speed * m.sound_speed / gamma;
+  auto density = [&](double q) { return m.reference_density * std::pow(1.0 + (q - m.background_pressure) / B, 1.0 / gamma); };
   double p = 0.0, force = 0.0, mass = 0.0;
-  auto rate = [&](double q) { return eos.density_from_pressure(q) * g; };  // -dp/dz going down
+  auto rate = [&](double q) { return density(q) * g; };  // -dp/dz going down
   for (int k = 0; k < n; ++k) {
     const double k1 = rate(p), k2 = rate(p + 0.5 * dz * k1), k3 = rate(p + 0.5 * dz * k2), k4 = rate(p + dz * k3);
     const double next = p + dz / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
@@ -97,7 +102,9 @@ CaseResult run_hydrostatic_wall(const CaseContext& ctx) {
   const BoxParams& box = base.fluid_boxes.at(0);
   const double g = 9.81, rho0 = base.material->reference_density;
   const double H = box.max[2] - box.min[2], W = box.max[1] - box.min[1], L = box.max[0] - box.min[0];
-  const auto [force_per_width, mass_per_area] = exact_column(FluidEos(*base.material), H, g);
+  SPHFDEM_REQUIRE(input, base.material->eos == "tait",
+                  base.where("material.eos") << "hydrostatic_wall's exact column is written for the Tait EOS");
+  const auto [force_per_width, mass_per_area] = exact_column(*base.material, H, g);
   const double force_ref = force_per_width * W, weight = mass_per_area * g * W * L;
   const double force_incompressible = 0.5 * rho0 * g * H * H * W;
 
@@ -188,6 +195,16 @@ CaseResult run_hydrostatic_wall(const CaseContext& ctx) {
       "the column rings about its rest state, so a mean over a window is uncertain by about 0.7 %: at dp = 0.02 m the "
       "means of successive 0.25 s windows of one 1.5 s run spread from -2.75 % to -4.09 % in an earlier set-up of this "
       "scene (floor under the wall); read differences between the resolutions below that as noise");
+  // Regression: each run's measured numbers at 1e-9, so a change shows even inside the 2 % gates.
+  std::vector<std::vector<double>> keys;
+  for (const WallRun* w : all)
+    keys.push_back({w->dp, w->boundary == "particles" ? 1.0 : 0.0, static_cast<double>(w->steps), w->force, w->spread,
+                    w->vertical, w->imbalance, w->moved});
+  write_csv(ctx.report_dir / "regression" / "wall_runs.csv",
+            {"dp [m]", "boundary_particles [1]", "steps [1]", "wall_force [N]", "wall_force_sd [N]",
+             "vertical_force [N]", "max_imbalance [J]", "energy_scale [J]"},
+            keys);
+  r.regression.push_back({"wall_runs", 1e-9, 1e-12});
   r.state_hash = fine.hash;
   r.steps = fine.steps;
   r.threads = fine.threads;

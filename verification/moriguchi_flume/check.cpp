@@ -22,7 +22,11 @@ namespace {
 
 // The experiment (Moriguchi et al. 2009 via Bao et al. 2023, Section 3.3).
 constexpr double peak_low = 168.9, peak_high = 212.7;  // N: the five tests' peaks
-constexpr double onset_low = 0.70, onset_high = 0.85;  // s: the impact starts at about 0.75 s
+// The onset window has no measured spread behind it: the paper gives the experiment's onset as
+// "0.75 s" and its own SPH-FEM's as 0.8 s (Section 3.3), with no uncertainty. The window spans
+// both, each widened by 0.05 s as an allowance for reading them (README.md). The onset is
+// sampled every 5 ms (the series interval), so it is known to that step.
+constexpr double onset_low = 0.70, onset_high = 0.85;  // s
 constexpr double paper_peak = 234.0, paper_time = 0.8; // N, s: the paper's SPH-FEM
 constexpr double plateau = 192.0;                      // N: the experiment's mean plateau
 // Measurement: the force is averaged over 0.05 s (a load cell's response; the raw penalty
@@ -171,6 +175,18 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
                     f.imbalance, f.moved, 100.0 * f.imbalance / f.moved);
       r.notes.push_back(note);
     }
+  // Regression: every run's measured numbers at 1e-9, so that a change of the flow shows even
+  // while the gates fail (or pass) either way.
+  std::vector<std::vector<double>> keys;
+  for (const auto* v : {&runs, &kp})
+    for (const FlumeRun& f : *v)
+      keys.push_back({f.dp, f.kp_factor, static_cast<double>(f.steps), f.peak, f.peak_time, f.raw_peak, f.onset,
+                      f.late, f.imbalance, f.moved});
+  write_csv(ctx.report_dir / "regression" / "flume_runs.csv",
+            {"dp [m]", "kp_factor [1]", "steps [1]", "peak [N]", "peak_time [s]", "raw_peak [N]", "onset [s]",
+             "late_force [N]", "max_imbalance [J]", "energy_scale [J]"},
+            keys);
+  r.regression.push_back({"flume_runs", 1e-9, 1e-12});
   r.state_hash = paper.hash;
   r.steps = paper.steps;
   r.threads = paper.threads;
