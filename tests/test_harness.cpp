@@ -199,6 +199,14 @@ TEST(RegressionDrift, FailsTheCaseTheSummaryAndTheExitCode) {
   EXPECT_EQ(loose["regression_status"], "pass");
   EXPECT_EQ(loose["regression"][0]["rtol"], 0.01);
   EXPECT_TRUE(loose["regression"][0].contains("tolerance_note"));
+
+  // A reference that cannot be read fails the comparison, with the reason, and the run goes on.
+  test::write_file(blessed / "key_numbers.csv", "a,b\n1,2,3\n");
+  o.reports_dir = dir / "unreadable";
+  EXPECT_EQ(run_verification({name}, o), 1);
+  const auto bad = read_json(dir / "unreadable" / name / "result.json");
+  EXPECT_EQ(bad["regression_status"], "fail");
+  EXPECT_NE(bad["regression"][0]["problems"][0].get<std::string>().find("could not be made"), std::string::npos);
 }
 
 TEST(Summary, MarksMissingCasesMixedAndUncommittedRevisions) {

@@ -19,6 +19,10 @@ void write_row(std::ostream& out, const std::vector<double>& values) {
   out << '\n';
 }
 void write_header(std::ostream& out, const std::vector<std::string>& columns) {
+  // Columns are not quoted: a comma in a name would shift every column after it when read back.
+  for (const auto& c : columns)
+    SPHFDEM_VERIFY(c.find(',') == std::string::npos && c.find('\n') == std::string::npos,
+                   "CSV column name \"" << c << "\" holds a comma or a line break");
   for (std::size_t i = 0; i < columns.size(); ++i) out << (i ? "," : "") << columns[i];
   out << '\n';
 }

@@ -441,7 +441,7 @@ CaseResult run_central_difference_stability(const CaseContext& ctx) {
   for (const SystemStudy* s : {&s1, &s2, &s3, &s4})
     steps_table.push_back({static_cast<double>(steps_table.size()), s->exact, s->measured, s->estimate, s->used});
   write_csv(ctx.report_dir / "regression" / "critical_steps.csv",
-            {"system (spring, bar, tet_block, cohesive_link)", "exact [s]", "bisected [s]", "estimate [s]", "used [s]"},
+            {"system (0 spring 1 bar 2 tet_block 3 cohesive_link)", "exact [s]", "bisected [s]", "estimate [s]", "used [s]"},
             steps_table);
   r.regression.push_back({"critical_steps", 1e-9, 0.0});
 

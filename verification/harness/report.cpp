@@ -68,7 +68,16 @@ nlohmann::json regression_entry(const CaseContext& ctx, const RegressionSeries& 
     j["problems"] = {r.name + ".csv was not written by this run"};
     return j;
   }
-  const CompareOutcome out = compare_paths(candidate, ref, tol, false);
+  CompareOutcome out;
+  try {
+    out = compare_paths(candidate, ref, tol, false);
+  } catch (const Error& e) {
+    // An unreadable series or reference is a failed comparison of this case, not the end of
+    // the whole verification run.
+    j["status"] = "fail";
+    j["problems"] = {std::string("the comparison could not be made: ") + e.what()};
+    return j;
+  }
   double worst = 0.0;
   for (const auto& c : out.columns) worst = std::max(worst, c.max_normalized);
   j["status"] = out.pass() ? "pass" : "fail";
