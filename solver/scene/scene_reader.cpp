@@ -233,11 +233,63 @@ bool whole_number_of(double length, double dp) {
   return n >= 1.0 - 1e-9 && std::fabs(n - std::round(n)) <= 1e-6 * std::max(1.0, n);
 }
 
+// Names label force columns and messages: two sections of the lists that take a name (a fluid
+// box and a wall box, say) may not share one.
+void check_unique_names(const Scene& s) {
+  std::vector<std::pair<std::string, std::string>> named;  // name, "list.index"
+  auto add = [&](const char* list, std::size_t k, const std::string& name) {
+    if (!name.empty()) named.push_back({name, std::string(list) + "." + std::to_string(k)});
+  };
+  for (std::size_t k = 0; k < s.fluid_boxes.size(); ++k) add("fluid_box", k, s.fluid_boxes[k].name);
+  for (std::size_t k = 0; k < s.wall_boxes.size(); ++k) add("wall_box", k, s.wall_boxes[k].name);
+  for (std::size_t k = 0; k < s.inflows.size(); ++k) add("inflow", k, s.inflows[k].name);
+  for (std::size_t k = 0; k < s.surfaces.size(); ++k) add("surface", k, s.surfaces[k].name);
+  auto at_line = [&](const std::string& key) {
+    const std::string w = s.where(key);
+    return w.substr(0, w.size() - 2);  // "file:line"
+  };
+  auto label = [&](const std::string& at) {
+    const auto dot = at.find('.');
+    return "[[" + at.substr(0, dot) + "]] #" + std::to_string(std::stoul(at.substr(dot + 1)) + 1);
+  };
+  for (std::size_t i = 0; i < named.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      SPHFDEM_REQUIRE(input, named[i].first != named[j].first,
+                      s.where(named[i].second + ".name")
+                          << label(named[i].second) << " name = \"" << named[i].first << "\" is also the name of "
+                          << label(named[j].second) << " (" << at_line(named[j].second + ".name")
+                          << "); names label force columns and messages: give each section its own name");
+  if (s.structure)
+    for (const auto& [name, at] : named)
+      SPHFDEM_REQUIRE(input, name != "structure",
+                      s.where(at + ".name") << label(at) << " name = \"structure\" is the name of the [structure]'s "
+                                                           "contact surface and force columns; choose another");
+}
+
+// The flow's stable step must be a step a run can take: c0 so large that cfl h / c0 falls below
+// the loop's stall limit (1e-14 of end_time), or that rho0 c0^2 overflows, is refused here
+// rather than discovered as an instability at step 0.
+void check_sound_speed(const Scene& s) {
+  const SphParams& sph = *s.sph;
+  const MaterialParams& m = *s.material;
+  const double h = sph.h_over_dp * sph.dp, c0 = m.sound_speed;
+  const double step = sph.cfl * h / c0, bulk = m.reference_density * c0 * c0;
+  const double stall = 1e-14 * s.run.end_time;
+  SPHFDEM_REQUIRE(input, std::isfinite(bulk) && step > stall,
+                  s.where("material.sound_speed")
+                      << "[material] sound_speed = " << c0 << " m/s makes the flow's stable step cfl h / c0 = " << step
+                      << " s" << (std::isfinite(bulk) ? "" : " and the bulk modulus rho0 c0^2 overflow")
+                      << ", which cannot advance a run of end_time = " << s.run.end_time
+                      << " s (a step must exceed 1e-14 of it); allowed: at most " << sph.cfl * h / stall
+                      << " m/s here (about 10 times the largest flow speed is the usual choice)");
+}
+
 void check_sph(const Scene& s) {
   const SphParams& sph = *s.sph;
   SPHFDEM_REQUIRE(input, s.material.has_value(),
                   s.where("sph") << "[sph] needs a [material] section (density, EOS, rheology)");
   SPHFDEM_REQUIRE(input, s.domain.has_value(), s.where("sph") << "[sph] needs a [domain] section (min, max, periodic)");
+  check_sound_speed(s);
   SPHFDEM_REQUIRE(input, !s.fluid_boxes.empty() || !s.inflows.empty(),
                   s.where("sph") << "[sph] needs at least one [[fluid_box]] or [[inflow]]");
   if (sph.viscosity_integration == "implicit") {
@@ -385,6 +437,7 @@ void check_combinations(const Scene& s, SceneUse use) {
     validate(p, s.where("cohesive.stiffness") + "[cohesive] ");
   }
   if (s.sph) check_sph(s);
+  check_unique_names(s);
   if (s.material && s.material->friction_angle > 0.0) {
     SPHFDEM_REQUIRE(input, s.material->rheology == "bingham",
                     s.where("material.friction_angle") << "[material] friction_angle = " << s.material->friction_angle
