@@ -27,12 +27,18 @@ add_library(sphfdem_solver
   sph/inflow.cpp
   sph/laplacian_correction.cpp
   sph/implicit_viscosity.cpp
+  sph/particle_arrays.cpp
+  sph/particle_eos.cpp
+  sph/wall_extrapolation.cpp
+  sph/velocity_gradient.cpp
+  sph/momentum.cpp
+  sph/wall_reactions.cpp
   sph/sph_system.cpp
   fdem/spring_mass.cpp
   fdem/lumped_bar.cpp
   fdem/cohesive_law.cpp
   fdem/corotational_tetrahedron.cpp
-  fdem/block_mesh.cpp
+  geometry/block_mesh.cpp
   fdem/fdem_system.cpp
   contact/block_contact.cpp
   geometry/gmsh_reader.cpp
@@ -46,6 +52,9 @@ add_library(sphfdem_solver
   io/hdf5_snapshot.cpp
   io/json_file.cpp
   model/model.cpp
+  model/sph_setup.cpp
+  model/coupled_stepper.cpp
+  model/series_observers.cpp
   model/sph_run.cpp
   model/structure_boundary.cpp
 )

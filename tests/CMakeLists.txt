@@ -43,6 +43,17 @@ add_test(NAME cli_bad_range_exit_2
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/bad_range.toml;--out;${CLI_OUT}/bad_range"
           -DEXIT=2 "-DCONTAINS=bad_range.toml:7:;stiffness = -5;out of range;> 0" "-DABSENT=${CLI_OUT}/bad_range"
           "-DCLEAN=${CLI_OUT}/bad_range" -P ${CLI_SCRIPT})
+# Two sections with one name, and a sound speed whose stable step cannot advance a run: refused
+# before any work (issue 14).
+add_test(NAME cli_duplicate_name_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/bad_duplicate_name.toml;--out;${CLI_OUT}/dup"
+          -DEXIT=2 "-DCONTAINS=bad_duplicate_name.toml:25:;[[wall_box]] #1 name = \"channel\";[[fluid_box]] #1 (;bad_duplicate_name.toml:20)"
+          "-DABSENT=${CLI_OUT}/dup" "-DCLEAN=${CLI_OUT}/dup" -P ${CLI_SCRIPT})
+add_test(NAME cli_sound_speed_underflow_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/bad_duplicate_name.toml;--set;wall_box.0.name=\"floor\";--set;material.sound_speed=1e300;--out;${CLI_OUT}/c0"
+          -DEXIT=2 "-DCONTAINS=sound_speed = 1e+300 m/s;stable step;overflow;allowed: at most"
+          "-DABSENT=${CLI_OUT}/c0" "-DCLEAN=${CLI_OUT}/c0" -P ${CLI_SCRIPT})
+set_tests_properties(cli_duplicate_name_exit_2 cli_sound_speed_underflow_exit_2 PROPERTIES LABELS unit)
 add_test(NAME cli_missing_scene_exit_2
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;no_such_scene.toml;--out;${CLI_OUT}/missing"
           -DEXIT=2 "-DCONTAINS=no_such_scene.toml" "-DABSENT=${CLI_OUT}/missing" -P ${CLI_SCRIPT})
@@ -131,3 +142,7 @@ endif()
 add_test(NAME benchmark_dambreak_smoke
   COMMAND ${SPHFDEM_BIN} bench dambreak --quick --repeats 1 --reports ${CMAKE_BINARY_DIR}/bench-reports)
 set_tests_properties(benchmark_dambreak_smoke PROPERTIES LABELS benchmark RUN_SERIAL TRUE TIMEOUT 900)
+
+# --- the include rule of solver/ (scripts/check_layering.cmake): arrows point down, no cycles --
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/scripts/check_layering.cmake)
+set_tests_properties(layering PROPERTIES LABELS unit)

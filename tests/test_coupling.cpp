@@ -7,11 +7,12 @@
 #include <cmath>
 
 #include "core/random.hpp"
-#include "fdem/block_mesh.hpp"
+#include "geometry/block_mesh.hpp"
 #include "io/csv_series.hpp"
 #include "model/model.hpp"
 #include "model/structure_boundary.hpp"
 #include "scene/scene.hpp"
+#include "model/sph_setup.hpp"
 #include "sph/sph_system.hpp"
 #include "test_support.hpp"
 
@@ -156,9 +157,9 @@ TEST(WallGroups, WallBoxWithReportForceCarriesTheWeightOfALayerAtRest) {
   {
     std::string text = layer_on_wall_box(true);
     text.replace(text.find("report_force = true\n"), 20, "");
-    const SphSystem quiet(read_scene_string(text, "layer.toml"));
+    const SphSystem quiet(sph_setup(read_scene_string(text, "layer.toml")));
     EXPECT_EQ(quiet.wall_groups(), 0u);
-    const SphSystem reporting(read_scene_string(layer_on_wall_box(true), "layer.toml"));
+    const SphSystem reporting(sph_setup(read_scene_string(layer_on_wall_box(true), "layer.toml")));
     ASSERT_EQ(reporting.wall_groups(), 1u);
     EXPECT_EQ(reporting.wall_group_name(0), "floor");
   }

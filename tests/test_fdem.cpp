@@ -8,7 +8,7 @@
 #include <numbers>
 
 #include "core/error.hpp"
-#include "fdem/block_mesh.hpp"
+#include "geometry/block_mesh.hpp"
 #include "fdem/cohesive_law.hpp"
 #include "fdem/corotational_tetrahedron.hpp"
 #include "fdem/fdem_system.hpp"

@@ -16,6 +16,7 @@
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
 #include "sph/neighbour_grid.hpp"
+#include "sph/particle_arrays.hpp"
 #include "sph/rheology.hpp"
 
 namespace sphfdem {
@@ -604,4 +605,46 @@ TEST(ImplicitViscosity, ReportsASolveThatDoesNotConverge) {
 }
 
 }  // namespace
+
+// One list of particle fields: every array of ParticleArrays is in it (a member added to the
+// struct but not to the list changes the struct's size and fails here), and storage, adding and
+// removing particles walk it.
+TEST(ParticleArrays, EveryArrayIsInTheFieldList) {
+  EXPECT_EQ(sizeof(ParticleArrays), 2 * sizeof(std::size_t) + particle_fields().size() * sizeof(std::vector<double>) +
+                                        sizeof(std::vector<std::int64_t>));
+  const auto& fields = particle_fields();
+  int hashed = 0;
+  for (std::size_t a = 0; a < fields.size(); ++a) {
+    for (std::size_t b = 0; b < a; ++b) EXPECT_FALSE(fields[a].member == fields[b].member) << fields[a].name << " listed twice";
+    if (fields[a].use & field_hash) ++hashed;
+  }
+  EXPECT_EQ(hashed, 7);  // x, y, z, vx, vy, vz, rho
+}
+
+TEST(ParticleArrays, RemovingFluidKeepsTheOthersInOrderAndTheWalls) {
+  ParticleArrays P;
+  for (int k = 0; k < 3; ++k) P.add_wall(Vec3(10.0 + k, 0, 0), 1000.0, 1.0, 100 + k);
+  for (int k = 0; k < 6; ++k) P.add_fluid({double(k), 0, 0, 0.5 * k, 0, 0}, 1000.0 + k, 2.0, k, 0.25 * k);
+  ASSERT_EQ(P.fluid, 6u);
+  ASSERT_EQ(P.wall, 3u);
+  for (const auto& f : particle_fields()) EXPECT_EQ((P.*f.member).size(), 9u) << f.name;
+  const std::vector<char> gone = {0, 1, 0, 0, 1, 1};
+  EXPECT_EQ(P.remove_fluid(gone), 3u);
+  ASSERT_EQ(P.fluid, 3u);
+  ASSERT_EQ(P.size(), 6u);
+  for (const auto& f : particle_fields()) EXPECT_EQ((P.*f.member).size(), 6u) << f.name;
+  const std::vector<std::int64_t> ids = {0, 2, 3};
+  for (std::size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(P.id[i], ids[i]);
+    EXPECT_EQ(P.x[i], double(ids[i]));
+    EXPECT_EQ(P.vx[i], 0.5 * double(ids[i]));
+    EXPECT_EQ(P.rho[i], 1000.0 + double(ids[i]));
+    EXPECT_EQ(P.guided_until[i], 0.25 * double(ids[i]));
+    EXPECT_EQ(P.laplacian_scale[i], 1.0);
+  }
+  std::set<std::int64_t> walls(P.id.begin() + 3, P.id.end());
+  EXPECT_EQ(walls, (std::set<std::int64_t>{100, 101, 102}));
+  for (std::size_t w = 3; w < 6; ++w) EXPECT_EQ(P.x[w], 10.0 + double(P.id[w] - 100));
+}
+
 }  // namespace sphfdem

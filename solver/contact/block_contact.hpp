@@ -23,7 +23,7 @@
 #include <vector>
 
 #include "core/types.hpp"
-#include "fdem/block_mesh.hpp"
+#include "geometry/block_mesh.hpp"
 #include "geometry/box_bins.hpp"
 
 namespace sphfdem {

@@ -13,7 +13,7 @@
 #include <memory>
 
 #include "contact/block_contact.hpp"
-#include "fdem/block_mesh.hpp"
+#include "geometry/block_mesh.hpp"
 #include "fdem/cohesive_law.hpp"
 #include "fdem/corotational_tetrahedron.hpp"
 #include "time/mechanical_system.hpp"

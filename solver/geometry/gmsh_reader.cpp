@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "core/error.hpp"
-#include "fdem/block_mesh_faces.hpp"
+#include "geometry/block_mesh_faces.hpp"
 
 namespace sphfdem {
 

@@ -6,7 +6,7 @@
 // Error(input) naming the file, the line and what was expected.
 #include <filesystem>
 
-#include "fdem/block_mesh.hpp"
+#include "geometry/block_mesh.hpp"
 
 namespace sphfdem {
 

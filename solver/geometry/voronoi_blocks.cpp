@@ -13,7 +13,7 @@
 
 #include "core/error.hpp"
 #include "core/random.hpp"
-#include "fdem/block_mesh_faces.hpp"
+#include "geometry/block_mesh_faces.hpp"
 
 namespace sphfdem {
 

@@ -11,7 +11,7 @@
 #include <array>
 
 #include "core/types.hpp"
-#include "fdem/block_mesh.hpp"
+#include "geometry/block_mesh.hpp"
 
 namespace sphfdem {
 

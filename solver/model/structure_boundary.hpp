@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "core/types.hpp"
-#include "fdem/block_mesh.hpp"
+#include "geometry/block_mesh.hpp"
 
 namespace sphfdem {
 

@@ -14,12 +14,12 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/types.hpp"
+
 namespace sphfdem {
 
 enum class ParamType { real, integer, boolean, string, choice, path, vec3, bool3 };
 
-using Real3 = std::array<double, 3>;
-using Bool3 = std::array<bool, 3>;
 using ParamValue = std::variant<double, long, bool, std::string, Real3, Bool3>;
 
 // An interval of allowed values; each end open, closed or absent.

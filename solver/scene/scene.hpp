@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "scene/parameter.hpp"
+#include "sph/flow_params.hpp"
 
 namespace sphfdem {
 
@@ -49,69 +50,6 @@ struct BarParams {
   double amplitude = 0.0;
   long seed = 0;
   std::string initial_file;
-};
-
-struct MaterialParams {
-  std::string eos;
-  double reference_density = 0.0;
-  double sound_speed = 0.0;
-  double us_up_slope = 0.0;
-  double gruneisen_gamma0 = 0.0;
-  double tait_gamma = 7.0;
-  double background_pressure = 0.0;
-  std::string rheology;
-  double dynamic_viscosity = 0.0;
-  double yield_stress = 0.0;
-  double eta0 = 0.0;
-  double consistency = 0.0;
-  double flow_index = 1.0;
-  double friction_angle = 0.0;
-};
-
-struct SphParams {
-  double dp = 0.0;
-  double h_over_dp = 0.0;
-  std::string kernel;
-  double cfl = 0.0;
-  double force_factor = 0.0;
-  double viscous_factor = 0.0;
-  double artificial_viscosity = 0.0;
-  double density_diffusion = 0.0;
-  std::string density_diffusion_form = "fourtakas";  // or "molteni"
-  Real3 body_acceleration{};
-  long reorder_interval = 0;
-  double density_min_ratio = 0.0;
-  double density_max_ratio = 0.0;
-  bool kernel_correction = true;
-  double contact_thickness_ratio = 0.5;
-  bool hydrostatic_start = false;
-  bool wall_tension = false;  // walls may take pressures below the background
-  std::string viscosity_integration = "explicit";  // or "implicit" (sph/implicit_viscosity.hpp)
-  double implicit_tolerance = 1e-10;                // relative residual of the implicit solve [1]
-  long implicit_max_iterations = 2000;
-  std::string pair_viscosity = "harmonic";  // or "pair_shear_rate" (see sph_system.cpp, step 5)
-};
-
-struct DomainParams {
-  Real3 min{}, max{};
-  Bool3 periodic{};
-};
-
-// A box filled with particles on a lattice of spacing dp (fluid or fixed wall).
-struct BoxParams {
-  std::string name;
-  Real3 min{}, max{};
-  Real3 velocity{};
-  bool report_force = false;  // [[wall_box]]: the flow's force on it goes to the series
-};
-
-// [[inflow]]: particles released through a rectangle following a hydrograph.
-struct InflowParams {
-  std::string name;
-  Real3 center{}, normal{}, tangent{};
-  double width = 0.0, height = 0.0, speed = 0.0;
-  std::string hydrograph;
-  double triangular_volume = 0.0, triangular_duration = 0.0, triangular_peak_time = 0.0;
 };
 
 // [structure]: an FDEM structure of rock blocks (Section 3.2 of the paper).

@@ -3,7 +3,7 @@
 // Mie-Grueneisen. Evaluated once per particle per step, never per pair.
 #include <variant>
 
-#include "scene/scene.hpp"
+#include "sph/flow_params.hpp"
 #include "sph/eos_tait.hpp"
 #include "sph/eos_us_up.hpp"
 

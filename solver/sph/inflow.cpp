@@ -2,9 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "core/error.hpp"
-#include "io/csv_series.hpp"
 
 namespace sphfdem {
 
@@ -55,18 +55,13 @@ std::array<double, 3> unit(const Real3& v) {
   return {v[0] / n, v[1] / n, v[2] / n};
 }
 
-Hydrograph make_hydrograph(const InflowParams& p) {
-  if (!p.hydrograph.empty()) {
-    const CsvTable t = read_csv(p.hydrograph);
-    return Hydrograph(t.values(t.columns.at(0)), t.values(t.columns.at(1)), p.hydrograph);
-  }
-  return Hydrograph::triangular(p.triangular_volume, p.triangular_duration, p.triangular_peak_time);
-}
-
 }  // namespace
 
 InflowSource::InflowSource(const InflowParams& p, double dp)
-    : p_(p), dp_(dp), volume_per_particle_(dp * dp * dp), hydrograph_(make_hydrograph(p)) {
+    : InflowSource(p, dp, Hydrograph::triangular(p.triangular_volume, p.triangular_duration, p.triangular_peak_time)) {}
+
+InflowSource::InflowSource(const InflowParams& p, double dp, Hydrograph hydrograph)
+    : p_(p), dp_(dp), volume_per_particle_(dp * dp * dp), hydrograph_(std::move(hydrograph)) {
   n_ = unit(p.normal);
   t1_ = unit(p.tangent);
   // t2 = n x t1 completes the frame; the rectangle spans width along t1 and height along t2.

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "scene/scene.hpp"
+#include "sph/flow_params.hpp"
 
 namespace sphfdem {
 
@@ -30,7 +30,10 @@ class Hydrograph {
 
 class InflowSource {
  public:
+  // The hydrograph of a table file is read by the set-up (model/sph_setup.cpp) and handed in;
+  // without one, the triangular shortcut of p.
   InflowSource(const InflowParams& p, double dp);
+  InflowSource(const InflowParams& p, double dp, Hydrograph hydrograph);
   const Hydrograph& hydrograph() const { return hydrograph_; }
   // How many particles must exist by time t.
   std::size_t due(double t) const;

@@ -11,7 +11,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "scene/parameter.hpp"
+#include "core/types.hpp"
 
 namespace sphfdem {
 

@@ -14,7 +14,7 @@
 #include <cmath>
 #include <string>
 
-#include "scene/scene.hpp"
+#include "sph/flow_params.hpp"
 
 namespace sphfdem {
 

@@ -16,45 +16,19 @@
 #include <memory>
 
 #include "contact/particle_surface.hpp"
-#include "scene/scene.hpp"
 #include "sph/fluid_eos.hpp"
 #include "sph/implicit_viscosity.hpp"
 #include "sph/inflow.hpp"
 #include "sph/kernel.hpp"
 #include "sph/neighbour_grid.hpp"
+#include "sph/particle_arrays.hpp"
+#include "sph/rate_terms.hpp"
+#include "sph/sph_setup.hpp"
+#include "sph/wall_reactions.hpp"
 #include "sph/rheology.hpp"
 #include "time/mechanical_system.hpp"
 
 namespace sphfdem {
-
-struct ParticleArrays {
-  std::size_t fluid = 0, wall = 0;
-  std::vector<double> x, y, z;          // position [m]
-  std::vector<double> vx, vy, vz;       // velocity [m/s]; walls: the extrapolated no-slip velocity
-  std::vector<double> wx, wy, wz;       // walls: prescribed wall velocity [m/s]
-  std::vector<double> ax, ay, az;       // acceleration [m/s^2]
-  std::vector<double> rho, drho;        // density [kg/m^3] and its rate
-  std::vector<double> e, de;            // specific internal energy [J/kg] and rate (energy EOS only)
-  std::vector<double> p;                // pressure [Pa]
-  std::vector<double> mass;             // [kg]
-  std::vector<double> mu;               // viscosity [Pa s]
-  std::vector<double> shear_rate;       // sqrt(2 D:D) [1/s]
-  std::vector<double> laplacian_scale;  // renormalisation of the viscous term [1]
-  std::vector<double> gradient_scale;   // renormalisation of pressure gradient and divergence [1]
-  std::vector<std::int64_t> id;         // stable identity, kept through reordering
-  std::vector<double> guided_until;     // fluid released by an inflow: kinematic until then [s]
-  std::size_t size() const { return fluid + wall; }
-  void resize(std::size_t n);
-  // Applies a permutation within the fluid block and within the wall block.
-  void permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
-               std::vector<std::int64_t>& scratch_id);
-  void reserve(std::size_t n);
-  // Adds a wall particle at the end of the wall block, at rest.
-  void add_wall(const Vec3& position, double rho, double mass, std::int64_t id);
-  // Adds a fluid particle at the end of the fluid block (the first wall moves to the end).
-  void add_fluid(const std::array<double, 6>& state, double rho, double mass, std::int64_t id,
-                 double guided_until = 0.0);
-};
 
 struct SphDiagnostics {
   double kinetic_energy = 0.0;   // [J], fluid
@@ -77,9 +51,13 @@ struct SphEnergy {
   double dashpot_power = 0.0;    // taken by the contact dashpots (>= 0)
 };
 
+// The contact stiffness rule, 100 rho0 c0^2 dp [N/m] (see model/sph_setup.cpp).
+double default_contact_stiffness(const FluidEos& eos, double dp);
+
 class SphSystem {
  public:
-  explicit SphSystem(const Scene& scene);
+  // From the set-up stage's plain data (model/sph_setup.hpp builds it from a scene).
+  explicit SphSystem(SphSetup setup);
 
   // Rates at the current state: pressures, wall extrapolation, shear rates and viscosities,
   // density and energy rates, accelerations.
@@ -175,7 +153,7 @@ class SphSystem {
   // Has the material a laminar viscous term (Eq. 21, or a Newtonian mu > 0)?
   bool viscous_material() const { return rheology_.is_bingham() || material_.dynamic_viscosity > 0.0; }
   template <class K> void rates(const K& kernel);
-  void generate(const Scene& scene);
+  RateTerms rate_terms() const;  // the terms this scene's rates evaluate
 
   SphParams params_;
   MaterialParams material_;
@@ -190,12 +168,9 @@ class SphSystem {
   NeighbourGrid grid_;
   NeighbourGrid fluid_grid_;  // fluid particles only: the walls' Adami sums look at nothing else
   std::vector<double> scratch_;
-  std::vector<double> prho2_;
-  std::vector<double> lap_tensor_;  // 6 per fluid particle: the viscous term's correction tensor
-  std::vector<double> grad_v_;      // 9 per fluid particle: the velocity gradient (pair_shear_rate)
+  RateWork work_;                   // the rates' work arrays (sound speeds, corrections, coupling, powers)
   bool pair_rate_ = false;          // [sph] pair_viscosity = "pair_shear_rate" with a Bingham material
   bool implicit_ = false;
-  ViscousCoupling coupling_;          // the viscous pair coefficients of the last rates (implicit)
   std::vector<char> held_;            // fluid particles held by an inflow during the implicit step
   int implicit_iterations_max_ = 0;
   double implicit_work_ = 0.0;  // see take_implicit_viscous_work
@@ -210,24 +185,16 @@ class SphSystem {
   bool budget_ = false;
   double inflow_work_ = 0.0;
   std::vector<double> guide_work_;
-  std::vector<double> power_visc_, power_av_, power_delta_, power_wall_;
   std::array<std::vector<double>, 5> mid_;  // vx, vy, vz, rho, e at mid-step (predict)
   // Implicit viscosity: the step's start velocity for the viscous rates, fluid then walls (their
   // no-slip mirror of it), valid from mark_step_start to unpredict (see predict).
   std::array<std::vector<double>, 3> start_v_;
   bool start_valid_ = false;
   std::size_t start_fluid_ = 0;  // the fluid count when start_v_ was filled
-  // Walls whose ids lie in [id_begin, id_end) report the flow's force on them.
-  struct WallGroup {
-    std::string name;
-    std::int64_t id_begin = 0, id_end = 0;
-    Vec3 force = Vec3::Zero();
-  };
-  std::vector<WallGroup> groups_;
+  std::vector<WallGroup> groups_;  // walls that report the flow's force on them
   std::int64_t carried_begin_ = 0, carried_end_ = 0;  // ids of the carried walls
   std::vector<double> wall_force_;                    // per wall particle (index - fluid), 3 each [N]
   std::vector<int> wall_group_;                       // per wall particle at the last rates, or -1
-  int group_of(std::int64_t id) const;  // the group holding a wall's id, or -1
 };
 
 }  // namespace sphfdem

@@ -18,6 +18,13 @@ struct IntegratorState {
   std::vector<double> u, v_half, a;
 };
 
+// One velocity-Verlet substep of h for a system whose velocity is kicked from outside between
+// substeps (the structure inside the flow's step, model/coupled_stepper.hpp): the same central
+// difference at integer-step velocities, v += h/2 a; u += h v; a = M^-1 f(u); v += h/2 a. f is
+// scratch of the system's size.
+void velocity_verlet_step(const MechanicalSystem& system, double h, std::vector<double>& u, std::vector<double>& v,
+                          std::vector<double>& a, std::vector<double>& f);
+
 class CentralDifference {
  public:
   CentralDifference(const MechanicalSystem& system, std::vector<double> u0, std::vector<double> v0,

@@ -14,7 +14,7 @@
 
 #include "core/error.hpp"
 #include "core/state_hash.hpp"
-#include "fdem/block_mesh.hpp"
+#include "geometry/block_mesh.hpp"
 #include "fdem/fdem_system.hpp"
 #include "harness/case.hpp"
 #include "io/csv_series.hpp"

@@ -1,0 +1,148 @@
+// The set-up of an SPH scene (model/sph_setup.hpp): the lattice of the boxes, the hydrostatic
+// start, the wall groups that report force, the inflows with their hydrographs, and the rigid
+// surfaces with their meshes, all as SphSystem is handed them.
+#include "model/sph_setup.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/error.hpp"
+#include "geometry/triangle_mesh.hpp"
+#include "io/csv_series.hpp"
+#include "sph/fluid_eos.hpp"
+#include "sph/sph_system.hpp"
+
+namespace sphfdem {
+
+namespace {
+
+// Lattice sites min + (i + 1/2) dp of a box, as many as fit (a whole number of dp fills it
+// exactly; round-off in the box size does not drop a layer).
+template <class F>
+void lattice(const BoxParams& b, double dp, F&& f) {
+  long n[3];
+  for (int a = 0; a < 3; ++a) n[a] = static_cast<long>(std::floor((b.max[a] - b.min[a]) / dp + 1e-6));
+  for (long k = 0; k < n[2]; ++k)
+    for (long j = 0; j < n[1]; ++j)
+      for (long i = 0; i < n[0]; ++i)
+        f(b.min[0] + (i + 0.5) * dp, b.min[1] + (j + 0.5) * dp, b.min[2] + (k + 0.5) * dp);
+}
+
+// The fluid and wall particles of the boxes, and the wall groups that report force.
+void generate(const Scene& scene, const FluidEos& eos, SphSetup& s) {
+  const SphParams& sph = s.sph;
+  ParticleArrays& P = s.particles;
+  const double dp = sph.dp, rho0 = eos.reference_density(), m = rho0 * dp * dp * dp;
+  std::vector<std::array<double, 6>> fluid, wall;
+  for (const auto& b : scene.fluid_boxes)
+    lattice(b, dp, [&](double x, double y, double z) { fluid.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
+  for (const auto& b : scene.wall_boxes)
+    lattice(b, dp, [&](double x, double y, double z) { wall.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
+  SPHFDEM_REQUIRE(input, !fluid.empty() || !scene.inflows.empty(),
+                  scene.where("fluid_box.0") << "the [[fluid_box]] sections hold no particle");
+  SPHFDEM_REQUIRE(input, fluid.size() + wall.size() < (1ull << 31),
+                  scene.file.string() << ": " << fluid.size() + wall.size() << " particles is more than this build handles");
+  P.fluid = fluid.size();
+  P.wall = wall.size();
+  P.resize(P.size());
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    const auto& q = i < P.fluid ? fluid[i] : wall[i - P.fluid];
+    P.x[i] = q[0], P.y[i] = q[1], P.z[i] = q[2];
+    P.vx[i] = q[3], P.vy[i] = q[4], P.vz[i] = q[5];
+    if (i >= P.fluid) P.wx[i] = q[3], P.wy[i] = q[4], P.wz[i] = q[5];
+    P.rho[i] = rho0;
+    P.mass[i] = m;
+    P.id[i] = static_cast<std::int64_t>(i);
+  }
+  // Wall boxes with report_force give the flow's force on them (their ids follow the lattice
+  // order); the others cost nothing.
+  std::int64_t first = static_cast<std::int64_t>(P.fluid);
+  for (std::size_t k = 0; k < scene.wall_boxes.size(); ++k) {
+    const BoxParams& b = scene.wall_boxes[k];
+    std::int64_t count = 0;
+    lattice(b, dp, [&](double, double, double) { ++count; });
+    if (b.report_force)
+      s.wall_groups.push_back({b.name.empty() ? "wall_box" + std::to_string(k + 1) : b.name, first, first + count, Vec3::Zero()});
+    first += count;
+  }
+  // A hydrostatic start: each fluid box at rest under the body force, its pressure rising from
+  // zero at its top (the box's highest corner along -g), density from the EOS, mass = density
+  // times the lattice volume dp^3, so the column begins in equilibrium instead of falling onto
+  // its support and ringing.
+  const Vec3 g(sph.body_acceleration[0], sph.body_acceleration[1], sph.body_acceleration[2]);
+  if (sph.hydrostatic_start && g.norm() > 0.0) {
+    const Vec3 up = -g.normalized();
+    std::size_t i = 0;
+    for (const auto& b : scene.fluid_boxes) {
+      double level = -INFINITY;
+      for (int c = 0; c < 8; ++c) {
+        const Vec3 corner((c & 1) ? b.max[0] : b.min[0], (c & 2) ? b.max[1] : b.min[1], (c & 4) ? b.max[2] : b.min[2]);
+        level = std::max(level, up.dot(corner));
+      }
+      std::size_t count = 0;
+      lattice(b, dp, [&](double, double, double) { ++count; });
+      for (std::size_t k = 0; k < count; ++k, ++i) {
+        const double depth = level - up.dot(Vec3(P.x[i], P.y[i], P.z[i]));
+        P.rho[i] = eos.density_from_pressure(rho0 * g.norm() * std::max(0.0, depth));
+        P.mass[i] = P.rho[i] * dp * dp * dp;
+      }
+    }
+  }
+}
+
+Hydrograph hydrograph_of(const InflowParams& p) {
+  if (!p.hydrograph.empty()) {
+    const CsvTable t = read_csv(p.hydrograph);
+    return Hydrograph(t.values(t.columns.at(0)), t.values(t.columns.at(1)), p.hydrograph);
+  }
+  return Hydrograph::triangular(p.triangular_volume, p.triangular_duration, p.triangular_peak_time);
+}
+
+}  // namespace
+
+SphSetup sph_setup(const Scene& scene) {
+  SphSetup s;
+  s.sph = *scene.sph;
+  s.material = *scene.material;
+  s.domain = *scene.domain;
+  const FluidEos eos(s.material);
+  generate(scene, eos, s);
+  const double dp = s.sph.dp;
+  std::size_t planned = s.particles.size();
+  for (std::size_t k = 0; k < scene.inflows.size(); ++k) {
+    s.inflows.emplace_back(scene.inflows[k], dp, hydrograph_of(scene.inflows[k]));
+    const InflowSource& f = s.inflows.back();
+    const double capacity = f.params().speed * f.area();
+    SPHFDEM_REQUIRE(input, f.hydrograph().peak() <= capacity * (1.0 + 1e-9),
+                    scene.where("inflow." + std::to_string(k))
+                        << "[[inflow]] #" << k + 1 << ": the peak discharge " << f.hydrograph().peak()
+                        << " m^3/s exceeds what the rectangle passes at the release speed, speed x area = "
+                        << capacity << " m^3/s; allowed: a larger rectangle or a higher speed");
+    planned += f.due(scene.run.end_time) + 1;
+  }
+  s.capacity = planned;  // no allocation inside the step loop when particles are released
+  // Rigid surfaces: built only when the scene has some (skip what a scene does not need).
+  for (std::size_t k = 0; k < scene.surfaces.size(); ++k) {
+    const SurfaceParams& f = scene.surfaces[k];
+    ContactSurface c;
+    c.name = f.name.empty() ? "surface" + std::to_string(k + 1) : f.name;
+    c.friction = f.friction;
+    c.damping = f.damping;
+    // k_p: 100 times the stiffness of one particle's worth of the fluid's bulk, rho0 c0^2 dp.
+    // Next to a surface a particle's kernel support is cut, and the pressure term pushes it
+    // towards the surface with a force that grows as the particle compresses: the penalty must
+    // be much stiffer than that push. Measured on a hydrostatic layer (dp = 0.04 m, 8 layers,
+    // c0 = 30 m/s, 0.5 s): 1x rho0 c0^2 dp flies apart (floor force 56% low, KE 15.6 J), 10x
+    // still rings (11% low), 100x rests (0.2% from the weight, KE 0.01 J). A wall holding a
+    // pressure p then lets a particle in by only dp p / (100 rho0 c0^2).
+    c.stiffness = f.stiffness > 0.0 ? f.stiffness : default_contact_stiffness(eos, dp);
+    const auto v = [](const Real3& r) { return Vec3(r[0], r[1], r[2]); };
+    if (f.kind == "file") c.mesh = read_surface(f.file, f.scale);
+    else if (f.kind == "rectangle") c.mesh = rectangle_mesh(v(f.corner), v(f.edge1), v(f.edge2));
+    else c.mesh = box_mesh(v(f.min), v(f.max));
+    s.surfaces.push_back(std::move(c));
+  }
+  return s;
+}
+
+}  // namespace sphfdem

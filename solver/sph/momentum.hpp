@@ -1,0 +1,32 @@
+#pragma once
+// The second neighbour pass of the rates: momentum, Bao et al. 2023 Eq. 11, and the internal
+// energy, Eq. 12, where the EOS needs it.
+//  - Pressure: the symmetric form -sum_j m_j (p_i/rho_i^2 + p_j/rho_j^2) grad_i W_ij, which
+//    keeps momentum, scaled by the pair's mean gradient correction (sph/velocity_gradient.hpp).
+//  - Viscous: Morris, Fox & Zhu 1997 (J. Comput. Phys. 136:214), sum_j m_j (mu_i + mu_j)
+//    x_ij . grad_i W_ij / (rho_i rho_j (r^2 + eta^2)) v_ij, with the pair's viscosity the
+//    harmonic mean of the particles' (Eq. 21) or Eq. 21 at the pair's own shear rate
+//    (sph/pair_shear_rate.hpp), and r^2 renormalised.
+//  - Artificial viscosity: Monaghan 1992 (Annu. Rev. Astron. Astrophys. 30:543) on
+//    approaching pairs.
+//  - The body force; continuity (sph/continuity.hpp) here when no other pass needs neighbours.
+#include "sph/neighbour_grid.hpp"
+#include "sph/particle_arrays.hpp"
+#include "sph/rate_terms.hpp"
+#include "sph/rheology.hpp"
+
+namespace sphfdem {
+
+struct MomentumResult {
+  long long pairs = 0;       // pairs visited by the fused continuity
+  double pair_mu_max = 0.0;  // the largest pair viscosity, secant or tangent (pair_rate, explicit)
+};
+
+// Fills ax, ay, az and de of the fluid (and drho when terms.fused), the implicit coupling's
+// coefficients (terms.implicit) and the budget's powers (terms.budget). work.sound and
+// work.prho2 must hold every particle's (sph/particle_eos.hpp).
+template <class K>
+MomentumResult momentum(ParticleArrays& P, const NeighbourGrid& grid, const K& kernel, const RateTerms& terms,
+                        const Rheology& rheology, const ViscousVelocity& viscous_velocity, RateWork& work);
+
+}  // namespace sphfdem

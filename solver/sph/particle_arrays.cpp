@@ -1,0 +1,120 @@
+#include "sph/particle_arrays.hpp"
+
+#include "core/error.hpp"
+
+namespace sphfdem {
+
+const std::vector<ParticleField>& particle_fields() {
+  using P = ParticleArrays;
+  constexpr unsigned s = field_snapshot, c = field_checkpoint, h = field_hash;
+  // name, unit, member, use, component, value of an added wall, energy EOS only
+  static const std::vector<ParticleField> fields = {
+      {"position", "m", &P::x, s | c | h, 0, 0.0, false},
+      {"position", "m", &P::y, s | c | h, 1, 0.0, false},
+      {"position", "m", &P::z, s | c | h, 2, 0.0, false},
+      {"velocity", "m/s", &P::vx, s | c | h, 0, 0.0, false},
+      {"velocity", "m/s", &P::vy, s | c | h, 1, 0.0, false},
+      {"velocity", "m/s", &P::vz, s | c | h, 2, 0.0, false},
+      {"wall_velocity", "m/s", &P::wx, c, 0, 0.0, false},
+      {"wall_velocity", "m/s", &P::wy, c, 1, 0.0, false},
+      {"wall_velocity", "m/s", &P::wz, c, 2, 0.0, false},
+      {"acceleration", "m/s^2", &P::ax, c, 0, 0.0, false},
+      {"acceleration", "m/s^2", &P::ay, c, 1, 0.0, false},
+      {"acceleration", "m/s^2", &P::az, c, 2, 0.0, false},
+      {"density", "kg/m^3", &P::rho, s | c | h, -1, 0.0, false},
+      {"density_rate", "kg/(m^3 s)", &P::drho, c, -1, 0.0, false},
+      {"internal_energy", "J/kg", &P::e, s | c, -1, 0.0, true},
+      {"internal_energy_rate", "W/kg", &P::de, c, -1, 0.0, false},
+      {"pressure", "Pa", &P::p, s | c, -1, 0.0, false},
+      {"mass", "kg", &P::mass, c, -1, 0.0, false},
+      {"viscosity", "Pa s", &P::mu, s | c, -1, 0.0, false},
+      {"shear_rate", "1/s", &P::shear_rate, s | c, -1, 0.0, false},
+      {"laplacian_scale", "1", &P::laplacian_scale, c, -1, 1.0, false},
+      {"gradient_scale", "1", &P::gradient_scale, c, -1, 1.0, false},
+      {"guided_until", "s", &P::guided_until, c, -1, 0.0, false},
+  };
+  return fields;
+}
+
+void ParticleArrays::resize(std::size_t n) {
+  for (const auto& f : particle_fields()) (this->*f.member).assign(n, 0.0);
+  id.assign(n, 0);
+}
+
+void ParticleArrays::reserve(std::size_t n) {
+  for (const auto& f : particle_fields()) (this->*f.member).reserve(n);
+  id.reserve(n);
+}
+
+void ParticleArrays::add_wall(const Vec3& r, double density, double m, std::int64_t new_id) {
+  for (const auto& f : particle_fields()) (this->*f.member).push_back(f.added_wall);
+  const std::size_t w = size();
+  x[w] = r.x(), y[w] = r.y(), z[w] = r.z();
+  rho[w] = density, mass[w] = m;
+  id.push_back(new_id);
+  ++wall;
+}
+
+void ParticleArrays::add_fluid(const std::array<double, 6>& s, double density, double m, std::int64_t new_id,
+                               double guided) {
+  const std::size_t at = fluid;
+  // Every field grows by one; the first wall particle moves to the end to make room at `at`.
+  for (const auto& f : particle_fields()) {
+    std::vector<double>& v = this->*f.member;
+    v.push_back(0.0);
+    if (wall > 0) v.back() = v[at];
+    v[at] = f.added_wall;  // 0, or 1 for the renormalisations (no correction yet)
+  }
+  x[at] = s[0], y[at] = s[1], z[at] = s[2];
+  vx[at] = s[3], vy[at] = s[4], vz[at] = s[5];
+  wx[at] = s[3], wy[at] = s[4], wz[at] = s[5];  // the release velocity, kept while guided
+  guided_until[at] = guided;
+  rho[at] = density, mass[at] = m;
+  id.push_back(0);
+  if (wall > 0) id.back() = id[at];
+  id[at] = new_id;
+  ++fluid;
+}
+
+void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
+                             std::vector<std::int64_t>& scratch_id) {
+  const std::size_t n = size();
+  scratch.resize(n);
+  for (const auto& f : particle_fields()) {
+    std::vector<double>& v = this->*f.member;
+    for (std::size_t i = 0; i < n; ++i) scratch[i] = v[order[i]];
+    v.swap(scratch);
+  }
+  scratch_id.resize(n);
+  for (std::size_t i = 0; i < n; ++i) scratch_id[i] = id[order[i]];
+  id.swap(scratch_id);
+}
+
+std::size_t ParticleArrays::remove_fluid(const std::vector<char>& gone) {
+  SPHFDEM_VERIFY(gone.size() == fluid, "remove_fluid: one flag per fluid particle");
+  const std::size_t n = size();
+  // The destination of every kept particle: kept fluid in order, then every wall.
+  std::size_t kept = 0;
+  std::vector<std::size_t> to(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i < fluid && gone[i]) {
+      to[i] = n;
+      continue;
+    }
+    to[i] = kept++;
+  }
+  const std::size_t removed = n - kept;
+  for (const auto& f : particle_fields()) {
+    std::vector<double>& v = this->*f.member;
+    for (std::size_t i = 0; i < n; ++i)
+      if (to[i] < n) v[to[i]] = v[i];  // to[i] <= i: a forward copy is safe
+    v.resize(kept);
+  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (to[i] < n) id[to[i]] = id[i];
+  id.resize(kept);
+  fluid -= removed;
+  return removed;
+}
+
+}  // namespace sphfdem

@@ -1,0 +1,70 @@
+#pragma once
+// The SPH particles as a structure of arrays: fluid first (indices 0..fluid-1), walls after.
+// Walls carry a prescribed velocity (w) and, after the rates, the no-slip velocity mirrored
+// from the fluid (v); see sph/wall_extrapolation.hpp.
+//
+// Every per-particle array is listed once, in particle_fields(), with its unit and where it
+// goes (snapshots, checkpoints, the state hash). Storage, reordering, removal, snapshots and the
+// hash all walk that list, so a field is added in one place.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/types.hpp"
+
+namespace sphfdem {
+
+struct ParticleArrays {
+  std::size_t fluid = 0, wall = 0;
+  std::vector<double> x, y, z;          // position [m]
+  std::vector<double> vx, vy, vz;       // velocity [m/s]; walls: the extrapolated no-slip velocity
+  std::vector<double> wx, wy, wz;       // walls: prescribed wall velocity [m/s]
+  std::vector<double> ax, ay, az;       // acceleration [m/s^2]
+  std::vector<double> rho, drho;        // density [kg/m^3] and its rate
+  std::vector<double> e, de;            // specific internal energy [J/kg] and rate (energy EOS only)
+  std::vector<double> p;                // pressure [Pa]
+  std::vector<double> mass;             // [kg]
+  std::vector<double> mu;               // viscosity [Pa s]
+  std::vector<double> shear_rate;       // sqrt(2 D:D) [1/s]
+  std::vector<double> laplacian_scale;  // renormalisation of the viscous term [1]
+  std::vector<double> gradient_scale;   // renormalisation of pressure gradient and divergence [1]
+  std::vector<std::int64_t> id;         // stable identity, kept through reordering
+  std::vector<double> guided_until;     // fluid released by an inflow: kinematic until then [s]
+  std::size_t size() const { return fluid + wall; }
+  void resize(std::size_t n);
+  // Applies a permutation within the fluid block and within the wall block.
+  void permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
+               std::vector<std::int64_t>& scratch_id);
+  void reserve(std::size_t n);
+  // Adds a wall particle at the end of the wall block, at rest.
+  void add_wall(const Vec3& position, double rho, double mass, std::int64_t id);
+  // Adds a fluid particle at the end of the fluid block (the first wall moves to the end).
+  void add_fluid(const std::array<double, 6>& state, double rho, double mass, std::int64_t id,
+                 double guided_until = 0.0);
+  // Removes the fluid particles i with gone[i] != 0 (gone has one entry per fluid particle);
+  // the others keep their order, and the walls follow them. Returns how many were removed.
+  std::size_t remove_fluid(const std::vector<char>& gone);
+};
+
+// Where a field goes.
+enum ParticleFieldUse : unsigned {
+  field_snapshot = 1u,    // written to the HDF5 snapshots
+  field_checkpoint = 2u,  // needed to continue a run exactly
+  field_hash = 4u,        // part of the state hash
+};
+
+struct ParticleField {
+  const char* name;  // in snapshots ("velocity" for the components of a vector: see component)
+  const char* unit;
+  std::vector<double> ParticleArrays::*member;
+  unsigned use;
+  int component;         // -1: a scalar; 0, 1, 2: a component of the vector `name`
+  double added_wall;     // the value of a wall particle that add_wall adds
+  bool energy_eos_only;  // in snapshots only when the EOS depends on the internal energy
+};
+
+// Every per-particle array of ParticleArrays but id (an integer). The hash's fields are x, y,
+// z, vx, vy, vz, rho, in this order.
+const std::vector<ParticleField>& particle_fields();
+
+}  // namespace sphfdem

@@ -1,0 +1,54 @@
+#pragma once
+// Which terms of the SPH operator a scene uses, decided once from its parameters before the
+// first step (sph_system.cpp, SphSystem::rate_terms), and the per-particle work arrays the parts
+// of the operator share. Every part (particle_eos, wall_extrapolation, velocity_gradient,
+// momentum, wall_reactions) reads these instead of the scene, so a term a scene does not use
+// costs a predictable branch and nothing else.
+#include <cstdint>
+#include <vector>
+
+#include "core/types.hpp"
+#include "sph/implicit_viscosity.hpp"
+
+namespace sphfdem {
+
+struct RateTerms {
+  double h = 0.0;       // smoothing length [m]
+  double eta2 = 0.0;    // Morris' regulariser 0.01 h^2 [m^2]
+  double alpha = 0.0;   // Monaghan's artificial viscosity [1]; 0: none
+  double delta_term = 0.0;  // delta-SPH density diffusion, delta h c0 [m^2/s]; 0: none
+  double k_h = 0.0;     // Fourtakas et al. 2019's hydrostatic part, rho0 / c0^2 [s^2/m^2]; 0: plain delta-SPH
+  Real3 g{};            // body force [m/s^2]
+  double rho0 = 0.0;    // reference density [kg/m^3]
+  double background_pressure = 0.0;  // [Pa]
+  bool wall_tension = false;  // walls may take pressures below the background
+  bool correct = false;   // kernel correction (Bonet & Lok 1999) and the Laplacian's renormalisation
+  bool viscous = false;   // the material has a laminar viscous term (Eq. 21, or Newtonian mu > 0)
+  bool fused = false;     // inviscid and uncorrected: continuity runs inside the momentum pass
+  bool tensor = false;    // the Laplacian's tensor renormalisation (correct && viscous)
+  bool implicit = false;  // the viscous term goes into the implicit step's coupling, not the force
+  bool pair_rate = false; // Eq. 21 at each pair's own shear rate
+  bool budget = false;    // per-particle powers of the energy budget
+  bool energy = false;    // the EOS depends on the internal energy (Eq. 12 is integrated)
+  std::int64_t carried_begin = 0, carried_end = 0;  // ids of the walls a structure carries
+};
+
+// Work arrays of one evaluation of the rates; sized by the parts that fill them.
+struct RateWork {
+  std::vector<double> sound;       // sound speed per particle [m/s]
+  std::vector<double> prho2;       // p / rho^2 per particle
+  std::vector<double> lap_tensor;  // 6 per fluid particle: the viscous term's correction tensor
+  std::vector<double> grad_v;      // 9 per fluid particle: the velocity gradient (pair_rate)
+  ViscousCoupling coupling;        // the viscous pair coefficients (implicit)
+  std::vector<double> power_visc, power_av, power_delta, power_wall;  // [W] per fluid particle (budget)
+};
+
+// The velocity the viscous rates see: the step's start velocity with implicit viscosity
+// (SphSystem::mark_step_start), otherwise the particles' own.
+struct ViscousVelocity {
+  const double* x = nullptr;
+  const double* y = nullptr;
+  const double* z = nullptr;
+};
+
+}  // namespace sphfdem

@@ -1,0 +1,138 @@
+#include "sph/velocity_gradient.hpp"
+
+#include <cmath>
+
+#include "sph/continuity.hpp"
+#include "sph/kernel.hpp"
+#include "sph/laplacian_correction.hpp"
+
+namespace sphfdem {
+
+namespace {
+
+// Kernel corrections need a nearly full support: tr(B) is 3 inside the fluid and about 1.5 on a
+// flat free surface.
+constexpr double min_trace_for_correction = 2.4;
+
+}  // namespace
+
+template <class K>
+long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGrid& grid_, const K& kernel,
+                                           const RateTerms& terms, const Rheology& rheology_,
+                                           const ViscousVelocity& viscous_velocity, RateWork& work) {
+  if (terms.fused) return 0;
+  const long nf = static_cast<long>(P.fluid);
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+  const double eta2 = terms.eta2;
+  const double delta_term = terms.delta_term;
+  const Real3 g = terms.g;
+  const double* gvx = viscous_velocity.x;
+  const double* gvy = viscous_velocity.y;
+  const double* gvz = viscous_velocity.z;
+  const bool correct = terms.correct, tensor = terms.tensor, implicit = terms.implicit, pair_rate = terms.pair_rate;
+  const bool budget = terms.budget;
+  if (tensor) work.lap_tensor.resize(6 * static_cast<std::size_t>(nf));
+  double* lap_tensor = work.lap_tensor.data();
+  if (pair_rate) work.grad_v.resize(9 * static_cast<std::size_t>(nf));
+  double* grad_v = work.grad_v.data();
+  ViscousCoupling& coupling_ = work.coupling;
+  if (implicit) coupling_.start.assign(static_cast<std::size_t>(nf) + 1, 0);
+  double* power_delta = work.power_delta.data();
+  long long pairs = 0;
+#pragma omp parallel for schedule(static) reduction(+ : pairs)
+  for (long i = 0; i < nf; ++i) {
+    const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i];
+    const double gxi = gvx[i], gyi = gvy[i], gzi = gvz[i];
+    double drho = 0.0, g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
+    double b00 = 0, b01 = 0, b02 = 0, b11 = 0, b12 = 0, b22 = 0, lap = 0, ddelta = 0.0;
+    LaplacianMoments moments;
+    long count = 0;
+    grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+      if (static_cast<long>(j) == i) return;
+      ++count;
+      const double f = kernel.grad_factor(std::sqrt(r2));
+      const bool wall = static_cast<long>(j) >= nf;
+      // continuity: walls move with their prescribed velocity
+      const double cvx = wall ? P.wx[j] : P.vx[j], cvy = wall ? P.wy[j] : P.vy[j], cvz = wall ? P.wz[j] : P.vz[j];
+      drho += continuity_pair(P.mass[j], f, vxi - cvx, vyi - cvy, vzi - cvz, dx, dy, dz);
+      const double vol = P.mass[j] / P.rho[j];
+      if (!wall && delta_term > 0.0) {
+        const double dd = density_diffusion_pair(terms, g, P.rho[j], rhoi, f, dx, dy, dz) * vol;
+        drho -= dd;
+        ddelta -= dd;
+      }
+      // velocity gradient: walls carry the mirrored no-slip velocity
+      const double ux = (gvx[j] - gxi) * vol * f, uy = (gvy[j] - gyi) * vol * f, uz = (gvz[j] - gzi) * vol * f;
+      g00 += ux * dx, g01 += ux * dy, g02 += ux * dz;
+      g10 += uy * dx, g11 += uy * dy, g12 += uy * dz;
+      g20 += uz * dx, g21 += uz * dy, g22 += uz * dz;
+      const double vf = -vol * f;
+      b00 += vf * dx * dx, b01 += vf * dx * dy, b02 += vf * dx * dz;
+      b11 += vf * dy * dy, b12 += vf * dy * dz, b22 += vf * dz * dz;
+      lap += vf * r2 * r2 / (r2 + eta2);
+      if (tensor) moments.add(vf / (r2 + eta2), dx, dy, dz);
+    });
+    pairs += count;
+    if (implicit) coupling_.start[i + 1] = static_cast<std::size_t>(count);
+    // Corrections apply only where the kernel support is nearly full (tr B >= 2.4 of 3): near a
+    // free surface B is far from I, its inverse would amplify noise, and the scalings would
+    // push surface particles apart (seen as an instability of a thin inflow jet).
+    const double trace_b = b00 + b11 + b22;
+    const bool full = correct && trace_b >= min_trace_for_correction;
+    if (full) {
+      // G <- G B^-1 where B is symmetric.
+      const double c00 = b11 * b22 - b12 * b12, c01 = b02 * b12 - b01 * b22, c02 = b01 * b12 - b02 * b11;
+      const double det = b00 * c00 + b01 * c01 + b02 * c02;
+      if (det > 0.0) {
+        const double c11 = b00 * b22 - b02 * b02, c12 = b01 * b02 - b00 * b12, c22 = b00 * b11 - b01 * b01;
+        const double id = 1.0 / det;
+        const double i00 = c00 * id, i01 = c01 * id, i02 = c02 * id, i11 = c11 * id, i12 = c12 * id, i22 = c22 * id;
+        const double h00 = g00 * i00 + g01 * i01 + g02 * i02, h01 = g00 * i01 + g01 * i11 + g02 * i12,
+                     h02 = g00 * i02 + g01 * i12 + g02 * i22;
+        const double h10 = g10 * i00 + g11 * i01 + g12 * i02, h11 = g10 * i01 + g11 * i11 + g12 * i12,
+                     h12 = g10 * i02 + g11 * i12 + g12 * i22;
+        const double h20 = g20 * i00 + g21 * i01 + g22 * i02, h21 = g20 * i01 + g21 * i11 + g22 * i12,
+                     h22 = g20 * i02 + g21 * i12 + g22 * i22;
+        g00 = h00, g01 = h01, g02 = h02, g10 = h10, g11 = h11, g12 = h12, g20 = h20, g21 = h21, g22 = h22;
+      }
+    }
+    P.laplacian_scale[i] = full && lap > 0.0 ? 3.0 / lap : 1.0;
+    if (tensor) {
+      double* a = lap_tensor + 6 * i;
+      if (!(full && laplacian_correction_tensor(moments, a))) {
+        a[0] = a[1] = a[2] = P.laplacian_scale[i];
+        a[3] = a[4] = a[5] = 0.0;
+      }
+    }
+    // The same idea for first derivatives: tr(B) is 3 in the continuum; scaling the pressure
+    // gradient and the velocity divergence by 3/tr(B) makes both exact for linear fields on a
+    // uniform lattice, which sets the speed of sound waves (about 2% slow without it at h = 1.3 dp).
+    P.gradient_scale[i] = full ? 3.0 / trace_b : 1.0;
+    P.drho[i] = drho * P.gradient_scale[i];
+    if (budget) power_delta[i] = P.mass[i] * P.p[i] / (rhoi * rhoi) * ddelta * P.gradient_scale[i];
+    const double d01 = 0.5 * (g01 + g10), d02 = 0.5 * (g02 + g20), d12 = 0.5 * (g12 + g21);
+    const double dd = g00 * g00 + g11 * g11 + g22 * g22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12);
+    P.shear_rate[i] = std::sqrt(2.0 * dd);
+    P.mu[i] = rheology_.viscosity(P.shear_rate[i], P.p[i]);
+    if (pair_rate) {
+      double* gv = grad_v + 9 * i;
+      gv[0] = g00, gv[1] = g01, gv[2] = g02, gv[3] = g10, gv[4] = g11, gv[5] = g12, gv[6] = g20, gv[7] = g21, gv[8] = g22;
+    }
+  }
+  if (implicit) {
+    // The coupling's rows: their lengths, counted above, become offsets for the momentum pass.
+    for (long i = 0; i < nf; ++i) coupling_.start[i + 1] += coupling_.start[i];
+    coupling_.col.resize(coupling_.start.back());
+    coupling_.coef.resize(coupling_.start.back());
+  }
+  return pairs;
+}
+
+template long long velocity_gradient_and_continuity(ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&,
+                                                    const RateTerms&, const Rheology&, const ViscousVelocity&, RateWork&);
+template long long velocity_gradient_and_continuity(ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&,
+                                                    const RateTerms&, const Rheology&, const ViscousVelocity&, RateWork&);
+
+}  // namespace sphfdem

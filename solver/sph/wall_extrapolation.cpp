@@ -1,0 +1,67 @@
+#include "sph/wall_extrapolation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sph/kernel.hpp"
+
+namespace sphfdem {
+
+template <class K>
+void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& grid_, const NeighbourGrid& fluid_grid_, const K& kernel,
+                       const RateTerms& terms, const FluidEos& eos_, const MirroredVelocity* start_velocity) {
+  const long nf = static_cast<long>(P.fluid), n = static_cast<long>(P.size());
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+  const Real3 g = terms.g;
+  const double background = terms.background_pressure;
+  const bool start = start_velocity != nullptr;
+  double* svx_all = start ? start_velocity->x : P.vx.data();
+  double* svy_all = start ? start_velocity->y : P.vy.data();
+  double* svz_all = start ? start_velocity->z : P.vz.data();
+#pragma omp parallel for schedule(static)
+  for (long w = nf; w < n; ++w) {
+    // A wall with no fluid within reach is not seen by any fluid particle: skip its sums.
+    if (!grid_.marked_near(x[w], y[w], z[w])) {
+      P.p[w] = background;
+      P.vx[w] = P.wx[w], P.vy[w] = P.wy[w], P.vz[w] = P.wz[w];
+      if (start) svx_all[w] = P.wx[w], svy_all[w] = P.wy[w], svz_all[w] = P.wz[w];
+      P.rho[w] = terms.rho0;
+      continue;
+    }
+    double sw = 0.0, svx = 0.0, svy = 0.0, svz = 0.0, sp = 0.0, srho_r = 0.0, s0x = 0.0, s0y = 0.0, s0z = 0.0;
+    fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+      const double wgt = kernel.w(std::sqrt(r2));
+      sw += wgt;
+      svx += P.vx[j] * wgt, svy += P.vy[j] * wgt, svz += P.vz[j] * wgt;
+      if (start) s0x += svx_all[j] * wgt, s0y += svy_all[j] * wgt, s0z += svz_all[j] * wgt;
+      sp += P.p[j] * wgt;
+      srho_r += P.rho[j] * (g[0] * dx + g[1] * dy + g[2] * dz) * wgt;
+    });
+    if (sw > 0.0) {
+      P.p[w] = (sp + srho_r) / sw;
+      if (!terms.wall_tension) P.p[w] = std::max(P.p[w], background);
+      P.vx[w] = 2.0 * P.wx[w] - svx / sw;
+      P.vy[w] = 2.0 * P.wy[w] - svy / sw;
+      P.vz[w] = 2.0 * P.wz[w] - svz / sw;
+      if (start) {
+        svx_all[w] = 2.0 * P.wx[w] - s0x / sw;
+        svy_all[w] = 2.0 * P.wy[w] - s0y / sw;
+        svz_all[w] = 2.0 * P.wz[w] - s0z / sw;
+      }
+    } else {
+      P.p[w] = background;
+      P.vx[w] = P.wx[w], P.vy[w] = P.wy[w], P.vz[w] = P.wz[w];
+      if (start) svx_all[w] = P.wx[w], svy_all[w] = P.wy[w], svz_all[w] = P.wz[w];
+    }
+    P.rho[w] = eos_.density_from_pressure(P.p[w]);
+  }
+}
+
+template void extrapolate_walls(ParticleArrays&, const NeighbourGrid&, const NeighbourGrid&, const CubicSplineKernel&,
+                                const RateTerms&, const FluidEos&, const MirroredVelocity*);
+template void extrapolate_walls(ParticleArrays&, const NeighbourGrid&, const NeighbourGrid&, const WendlandC2Kernel&,
+                                const RateTerms&, const FluidEos&, const MirroredVelocity*);
+
+}  // namespace sphfdem

@@ -1,0 +1,27 @@
+#pragma once
+// Fixed and moving no-slip walls of particles, after Adami, Hu & Adams 2012 (J. Comput. Phys.
+// 231:7057-7075), Eq. 22-28: each wall particle takes the Shepard average of the fluid around it
+// for its pressure, with the body force's hydrostatic part (Eq. 27), and the mirror of the
+// fluid's velocity about its prescribed one for no-slip (Eq. 22-23); its density follows from
+// its pressure through the EOS. The pressure is clipped at the background unless the scene
+// allows wall tension.
+#include "sph/fluid_eos.hpp"
+#include "sph/neighbour_grid.hpp"
+#include "sph/particle_arrays.hpp"
+#include "sph/rate_terms.hpp"
+
+namespace sphfdem {
+
+// Extrapolates every wall particle (indices fluid..size-1). `grid` holds every particle, with
+// the fluid marked; `fluid_grid` the fluid alone. With start != nullptr (implicit viscosity),
+// the walls mirror the fluid's start velocity too, into start->[xyz][w] for the viscous rates.
+struct MirroredVelocity {
+  double* x;
+  double* y;
+  double* z;
+};
+template <class K>
+void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& grid, const NeighbourGrid& fluid_grid, const K& kernel,
+                       const RateTerms& terms, const FluidEos& eos, const MirroredVelocity* start);
+
+}  // namespace sphfdem
