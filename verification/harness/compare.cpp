@@ -101,6 +101,12 @@ CompareOutcome compare_paths(const std::filesystem::path& a, const std::filesyst
   return out;
 }
 
+bool committed_revision(const std::string& revision) {
+  const std::string dirty = "-dirty";
+  return revision != "unknown" &&
+         !(revision.size() > dirty.size() && revision.compare(revision.size() - dirty.size(), dirty.size(), dirty) == 0);
+}
+
 void bless_case(const std::string& case_name, const std::filesystem::path& report_case_dir,
                 const std::filesystem::path& reference_case_dir, const std::string& reason, bool force,
                 bool allow_dirty) {
@@ -114,8 +120,7 @@ void bless_case(const std::string& case_name, const std::filesystem::path& repor
                   case_name << " has status \"" << status
                             << "\": a failing case is not blessed unless --force is given");
   const std::string revision = result.contains("program") ? result["program"].value("git_revision", "unknown") : "unknown";
-  const bool committed = revision != "unknown" && !(revision.size() > 6 && revision.compare(revision.size() - 6, 6, "-dirty") == 0);
-  SPHFDEM_REQUIRE(input, committed || allow_dirty,
+  SPHFDEM_REQUIRE(input, committed_revision(revision) || allow_dirty,
                   case_name << "'s results come from revision \"" << revision
                             << "\", a build of uncommitted code: commit, rebuild and verify again, or give --allow-dirty");
   const auto target = reference_case_dir / "regression";

@@ -34,6 +34,9 @@ struct CompareOutcome {
 CompareOutcome compare_paths(const std::filesystem::path& a, const std::filesystem::path& b,
                              const Tolerance& fallback, bool use_case_tolerances);
 
+// A revision that can be checked out: not "unknown", and not a build of uncommitted code ("-dirty").
+bool committed_revision(const std::string& revision);
+
 // Copies reports/<case>/regression/ into reference_data/<case>/regression/ and records the
 // bless (date, git revision, reason, the case's status) in BLESSED.json there. Refuses a failing
 // case unless `force`, and results of a build from uncommitted code ("-dirty") unless

@@ -346,7 +346,7 @@ SummaryStatus write_summary_and_report(const std::filesystem::path& reports_dir)
     out.problems.push_back("the results come from " + std::to_string(revisions.size()) + " revisions: " + list);
   }
   for (const auto& rev : revisions) {
-    if (rev == "unknown" || (rev.size() > 6 && rev.compare(rev.size() - 6, 6, "-dirty") == 0))
+    if (!committed_revision(rev))
       out.problems.push_back("revision " + rev + " is not a committed revision: the code that ran cannot be checked out");
   }
   out.status = !all_pass ? "fail" : (out.problems.empty() ? "pass" : "incomplete");
