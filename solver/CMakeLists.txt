@@ -21,8 +21,9 @@ add_library(sphfdem_solver
   sph/eos_us_up.cpp
   sph/eos_tait.cpp
   sph/fluid_eos.cpp
-  sph/kernel.cpp
   sph/rheology.cpp
+  sph/flow_material.cpp
+  sph/viscoplastic_flow.cpp
   sph/neighbour_grid.cpp
   sph/inflow.cpp
   sph/laplacian_correction.cpp
@@ -52,6 +53,7 @@ add_library(sphfdem_solver
   io/hdf5_snapshot.cpp
   io/json_file.cpp
   model/model.cpp
+  model/run_loop.cpp
   model/sph_setup.cpp
   model/coupled_stepper.cpp
   model/series_observers.cpp

@@ -15,7 +15,7 @@ TEST(CentralDifference, SpringMassFollowsTheExactDiscreteSolution) {
   // With v_{1/2} = v_0 + dt/2 a_0 and v_0 = 0 the scheme gives x_n = x0 cos(n Omega dt) with
   // sin(Omega dt / 2) = omega dt / 2, exactly.
   const double m = 2.0, k = 800.0, x0 = 0.01;
-  const SpringMass spring(m, k);
+  SpringMass spring(m, k);
   const double omega = std::sqrt(k / m), dt = 0.3 * spring.stable_step();
   const double big_omega = 2.0 * std::asin(0.5 * omega * dt) / dt;
   CentralDifference cd(spring, {x0}, {0.0}, dt);
@@ -26,7 +26,7 @@ TEST(CentralDifference, SpringMassFollowsTheExactDiscreteSolution) {
 }
 
 TEST(CentralDifference, TimeIsStepCountTimesDtWithoutDrift) {
-  const SpringMass spring(1.0, 1.0);
+  SpringMass spring(1.0, 1.0);
   const double dt = 0.1;
   CentralDifference cd(spring, {1.0}, {0.0}, dt);
   for (int n = 0; n < 100000; ++n) cd.step();

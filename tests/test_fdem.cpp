@@ -227,6 +227,34 @@ TEST(FdemSystem, InternalForcesSumToZeroAndBondedBlocksMoveTogether) {
   for (double x : f) EXPECT_NEAR(x, 0.0, 1e-3);
 }
 
+// Damage is history, committed once per step: evaluating the forces again at the same
+// displacement gives the same forces and advances nothing until commit_history().
+TEST(FdemSystem, ForcesEvaluateAndCommitHistoryAdvances) {
+  const BlockMesh m = box_blocks(Vec3(0, 0, 0), Vec3(2, 1, 1), {2, 1, 1});
+  FdemSystem sys(m, params_for(m));
+  std::vector<double> u(sys.dof_count(), 0.0), f1(sys.dof_count()), f2(sys.dof_count());
+  // Open the interface past its peak: the right block moves along x by 3 tn0 / K.
+  const double open = 3.0 * weak_dam().normal_strength / weak_dam().stiffness;
+  for (std::size_t i = 0; i < m.nodes.size(); ++i)
+    if (m.node_block[i] == 1) u[3 * i] = open;
+  sys.forces(u, f1);
+  sys.forces(u, f2);
+  EXPECT_EQ(f1, f2);
+  for (std::size_t e = 0; e < m.interfaces.size(); ++e) EXPECT_EQ(sys.element_damage(e), 0.0);  // not committed
+  sys.commit_history();
+  double damage = 0.0;
+  for (std::size_t e = 0; e < m.interfaces.size(); ++e) damage = std::max(damage, sys.element_damage(e));
+  EXPECT_GT(damage, 0.0);
+  // Closing half way: damage never heals.
+  std::vector<double> half(u.size(), 0.0);
+  for (std::size_t i = 0; i < u.size(); ++i) half[i] = 0.5 * u[i];
+  sys.forces(half, f2);
+  sys.commit_history();
+  double damage_after = 0.0;
+  for (std::size_t e = 0; e < m.interfaces.size(); ++e) damage_after = std::max(damage_after, sys.element_damage(e));
+  EXPECT_EQ(damage_after, damage);
+}
+
 TEST(FdemSystem, FreeVibrationConservesEnergy) {
   const BlockMesh m = box_blocks(Vec3(0, 0, 0), Vec3(2, 1, 1), {2, 1, 1});
   FdemSystem sys(m, params_for(m));
@@ -352,6 +380,7 @@ TEST(BlockContact, FrictionSticksThenSlidesAtMuTimesNormal) {
   const double gap = 1e-4;
   std::vector<double> prev = c.positions(gap, 0.0), f(prev.size(), 0.0);
   contact.add_forces(prev.data(), prev.data(), f.data());
+  contact.commit_history();  // each call is a step: its stick springs carry over
   auto totals = [&](const std::vector<double>& force) {
     Vec3 upper = Vec3::Zero();
     for (std::size_t i = 0; i < c.mesh.nodes.size(); ++i)
@@ -367,6 +396,7 @@ TEST(BlockContact, FrictionSticksThenSlidesAtMuTimesNormal) {
     const auto x = c.positions(gap, slide);
     std::fill(f.begin(), f.end(), 0.0);
     contact.add_forces(x.data(), prev.data(), f.data());
+    contact.commit_history();
     prev = x;
     t = totals(f);
     const double ratio = -t.x() / t.z();  // friction opposes the slide of the upper block

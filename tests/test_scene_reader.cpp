@@ -33,7 +33,7 @@ TEST(SceneReader, GoodSceneHasDeclaredValuesAndDefaults) {
   EXPECT_DOUBLE_EQ(s.bar->length, 2.0);
   EXPECT_DOUBLE_EQ(s.bar->density, 2500.0);  // an integer is accepted for a real
   EXPECT_EQ(s.bar->elements, 10);
-  EXPECT_EQ(s.bar->fixed_end, "both");
+  EXPECT_EQ(s.bar->fixed_end, BarFixedEnd::both);
   EXPECT_DOUBLE_EQ(s.bar->area, 1e-4);  // default
   EXPECT_EQ(s.run.name, "good");       // from the file stem
   EXPECT_EQ(s.lines.at("bar.elements"), 9);
@@ -48,7 +48,7 @@ TEST(SceneReader, MaterialOnlyFileNeedsNoRunSection) {
   const Scene s = read_scene_string("[material]\nreference_density = 1000\nsound_speed = 1480\nus_up_slope = 1.79\n",
                                     "water.toml", SceneUse::material_only);
   ASSERT_TRUE(s.material.has_value());
-  EXPECT_EQ(s.material->eos, "us_up");
+  EXPECT_EQ(s.material->eos, EosModel::us_up);
   EXPECT_DOUBLE_EQ(s.material->gruneisen_gamma0, 0.0);
 }
 

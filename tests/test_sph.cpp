@@ -210,7 +210,7 @@ TEST(TaitEos, PressureSoundSpeedAndInverse) {
 
 MaterialParams bingham(double tau0, double eta0, double k, double n) {
   MaterialParams m;
-  m.rheology = "bingham";
+  m.rheology = RheologyModel::bingham;
   m.yield_stress = tau0, m.eta0 = eta0, m.consistency = k, m.flow_index = n;
   return m;
 }
@@ -247,7 +247,7 @@ TEST(Rheology, TangentViscosityIsTheStressDerivative) {
   }
   // A pressure-dependent yield stress moves the branch point with the pressure.
   MaterialParams m;
-  m.rheology = "bingham", m.yield_stress = 0.0, m.eta0 = 1000.0, m.consistency = 1.0, m.friction_angle = 45.0;
+  m.rheology = RheologyModel::bingham, m.yield_stress = 0.0, m.eta0 = 1000.0, m.consistency = 1.0, m.friction_angle = 45.0;
   const Rheology mc(m);
   EXPECT_EQ(mc.tangent_viscosity(0.5, 1000.0), 1000.0);  // yield rate 1 1/s at p = 1000 Pa
   EXPECT_EQ(mc.tangent_viscosity(2.0, 1000.0), 1.0);
@@ -322,7 +322,7 @@ TEST(Rheology, HerschelBulkleyAndNewtonian) {
   const double gc = 0.1, g = 25.0;
   EXPECT_NEAR(hb.viscosity(g) * g, 10.0 + 2.0 * (std::sqrt(g) - std::sqrt(gc)), 1e-9);
   MaterialParams m;
-  m.rheology = "newtonian";
+  m.rheology = RheologyModel::newtonian;
   m.dynamic_viscosity = 1e-3;
   EXPECT_EQ(Rheology(m).viscosity(123.0), 1e-3);
 }
@@ -335,7 +335,7 @@ namespace {
 
 TEST(Rheology, FrictionAngleMakesTheYieldStressGrowWithPressure) {
   MaterialParams m;
-  m.rheology = "bingham";
+  m.rheology = RheologyModel::bingham;
   m.yield_stress = 100.0;
   m.eta0 = 10.0;
   m.consistency = 1.0;
@@ -611,7 +611,7 @@ TEST(ImplicitViscosity, ReportsASolveThatDoesNotConverge) {
 // removing particles walk it.
 TEST(ParticleArrays, EveryArrayIsInTheFieldList) {
   EXPECT_EQ(sizeof(ParticleArrays), 2 * sizeof(std::size_t) + particle_fields().size() * sizeof(std::vector<double>) +
-                                        sizeof(std::vector<std::int64_t>));
+                                        sizeof(std::vector<std::int64_t>) + sizeof(std::vector<MaterialField>));
   const auto& fields = particle_fields();
   int hashed = 0;
   for (std::size_t a = 0; a < fields.size(); ++a) {
@@ -645,6 +645,31 @@ TEST(ParticleArrays, RemovingFluidKeepsTheOthersInOrderAndTheWalls) {
   std::set<std::int64_t> walls(P.id.begin() + 3, P.id.end());
   EXPECT_EQ(walls, (std::set<std::int64_t>{100, 101, 102}));
   for (std::size_t w = 3; w < 6; ++w) EXPECT_EQ(P.x[w], 10.0 + double(P.id[w] - 100));
+}
+
+// A flow material's own field (sph/flow_material.hpp) travels with the particles: added,
+// reordered and removed like the common ones, new particles taking its initial value.
+TEST(ParticleArrays, MaterialFieldsMoveWithTheirParticles) {
+  ParticleArrays P;
+  for (int k = 0; k < 2; ++k) P.add_wall(Vec3(10.0 + k, 0, 0), 1000.0, 1.0, 100 + k);
+  const std::size_t s = P.add_material_field({"stress_xx", "Pa", field_snapshot | field_checkpoint, -7.0});
+  ASSERT_EQ(P.material[s].values.size(), 2u);
+  for (int k = 0; k < 4; ++k) {
+    P.add_fluid({double(k), 0, 0, 0, 0, 0}, 1000.0, 2.0, k);
+    P.material[s].values[P.fluid - 1] = 10.0 * k;  // a value of the particle's own
+  }
+  ASSERT_EQ(P.material[s].values.size(), P.size());
+  for (std::size_t w = P.fluid; w < P.size(); ++w) EXPECT_EQ(P.material[s].values[w], -7.0);  // walls: initial
+  // Reverse the fluid: the field follows the ids.
+  std::vector<std::uint32_t> order = {3, 2, 1, 0, 4, 5};
+  std::vector<double> scratch;
+  std::vector<std::int64_t> scratch_id;
+  P.permute(order, scratch, scratch_id);
+  for (std::size_t i = 0; i < P.fluid; ++i) EXPECT_EQ(P.material[s].values[i], 10.0 * double(P.id[i]));
+  EXPECT_EQ(P.remove_fluid({1, 0, 0, 1}), 2u);  // ids 3 and 0
+  ASSERT_EQ(P.material[s].values.size(), P.size());
+  for (std::size_t i = 0; i < P.fluid; ++i) EXPECT_EQ(P.material[s].values[i], 10.0 * double(P.id[i]));
+  EXPECT_EQ(P.material[s].values[P.fluid], -7.0);
 }
 
 }  // namespace sphfdem

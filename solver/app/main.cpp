@@ -61,86 +61,174 @@ void print_schema(bool as_json) {
   }
 }
 
+// Every option of every subcommand (CLI11 writes into these while parsing).
+struct CliOptions {
+  bool show_version = false;
+  std::filesystem::path root = SPHFDEM_SOURCE_DIR;
+  std::filesystem::path reports_dir;
+  CLI::App* run = nullptr;
+  std::filesystem::path scene_file, out_dir;
+  int threads = -1;
+  bool quiet = false;
+  std::vector<std::string> overrides;
+  CLI::App* verify = nullptr;
+  std::vector<std::string> case_names;
+  int verify_threads = 0;
+  bool heavy = false, list = false, verbose = false;
+  std::filesystem::path references_dir;
+  CLI::App* compare = nullptr;
+  std::filesystem::path path_a, path_b;
+  double rtol = 0.0, atol = 0.0;
+  bool no_case_tol = false;
+  CLI::App* bless = nullptr;
+  std::string bless_case_name, reason;
+  bool force = false;
+  bool allow_dirty = false;
+  CLI::App* bench = nullptr;
+  std::vector<std::string> bench_names;
+  int repeats = 3;
+  bool quick = false;
+  CLI::App* schema = nullptr;
+  bool schema_json = false;
+  CLI::App* report = nullptr;
+};
+
+// The subcommands and their options, each with its doc.
+void declare_options(CLI::App& app, CliOptions& o) {
+  app.add_flag("--version", o.show_version, "print version, git revision, compiler, build type and flags");
+
+
+  o.run = app.add_subcommand("run", "run one scene");
+  o.run->add_option("scene", o.scene_file, "scene file (TOML)")->required();
+  o.run->add_option("--out", o.out_dir, "output folder (default: output/<run name>)");
+  o.run->add_option("--threads", o.threads, "OpenMP threads (default: the scene's [run] threads; 0 = all cores)")
+      ->check(CLI::NonNegativeNumber);
+  o.run->add_flag("--quiet", o.quiet, "no option listing and no progress");
+  o.run->add_option("--set", o.overrides,
+                  "override a scene key before validation, section.key=TOML value (repeatable), e.g. "
+                  "--set sph.dp=0.01 --set fluid_box.0.max=[1,1,0.5]");
+
+  o.verify = app.add_subcommand("verify", "run verification cases and write reports");
+  o.verify->add_option("cases", o.case_names, "cases to run (default: every case not labelled heavy)");
+  o.verify->add_option("--reports", o.reports_dir, "report folder (default: <root>/reports)");
+  o.verify->add_option("--root", o.root, "source tree holding verification/ and reference_data/");
+  o.verify->add_option("--references", o.references_dir,
+                     "blessed references to compare against (default: <root>/reference_data)");
+  o.verify->add_option("--threads", o.verify_threads, "OpenMP threads (0 = all cores)")->check(CLI::NonNegativeNumber);
+  o.verify->add_flag("--heavy", o.heavy, "include heavy cases when no case is named");
+  o.verify->add_flag("--list", o.list, "list the cases and exit");
+  o.verify->add_flag("--verbose", o.verbose, "show the runs' option listings and progress");
+
+  o.compare = app.add_subcommand("compare", "compare run A against reference B (CSV files or folders)");
+  o.compare->add_option("A", o.path_a, "candidate: a CSV file or a folder of them")->required();
+  o.compare->add_option("B", o.path_b, "reference: a CSV file or a folder of them")->required();
+  o.compare->add_option("--rtol", o.rtol, "relative tolerance when the reference declares none")->check(CLI::NonNegativeNumber);
+  o.compare->add_option("--atol", o.atol, "absolute tolerance when the reference declares none")->check(CLI::NonNegativeNumber);
+  o.compare->add_flag("--no-case-tolerances", o.no_case_tol, "ignore the compare.json of the reference folder");
+
+  o.bless = app.add_subcommand("bless", "make a case's current regression series its reference");
+  o.bless->add_option("case", o.bless_case_name, "the case")->required();
+  o.bless->add_option("--reason", o.reason, "why the reference changes (recorded)")->required();
+  o.bless->add_option("--reports", o.reports_dir, "report folder (default: <root>/reports)");
+  o.bless->add_option("--root", o.root, "source tree holding verification/ and reference_data/");
+  o.bless->add_flag("--force", o.force, "bless even though the case does not pass");
+  o.bless->add_flag("--allow-dirty", o.allow_dirty,
+                  "bless results of a build from uncommitted code (its revision cannot be checked out)");
+
+  o.bench = app.add_subcommand("bench", "run benchmarks (throughput), write reports/benchmarks and the report");
+  o.bench->add_option("benchmarks", o.bench_names, "benchmarks to run (default: all; known: dambreak)");
+  o.bench->add_option("--reports", o.reports_dir, "report folder (default: <root>/reports)");
+  o.bench->add_option("--root", o.root, "source tree");
+  o.bench->add_option("--repeats", o.repeats, "runs per figure; the median is reported")->check(CLI::PositiveNumber);
+  o.bench->add_flag("--quick", o.quick, "the smallest size only (a smoke test)");
+
+  o.schema = app.add_subcommand("schema", "print every scene key with type, unit, range, default and doc");
+  o.schema->add_flag("--json", o.schema_json, "as JSON");
+
+  o.report = app.add_subcommand("report", "regenerate summary.json and report.md from result.json files");
+  o.report->add_option("--reports", o.reports_dir, "report folder (default: <root>/reports)");
+  o.report->add_option("--root", o.root, "source tree");
+}
+
+// Runs the subcommand that was parsed; returns the exit code.
+int execute(const CLI::App& app, CliOptions& o) {
+  if (o.show_version) {
+    std::cout << version_text() << "\n";
+    return 0;
+  }
+  if (o.reports_dir.empty()) o.reports_dir = o.root / "reports";
+  if (*o.run) {
+    const Scene scene = read_scene(o.scene_file, SceneUse::run, o.overrides);
+    RunOptions options;
+    options.out_dir = o.out_dir.empty() ? std::filesystem::path("output") / scene.run.name : o.out_dir;
+    SPHFDEM_REQUIRE(input, !std::filesystem::exists(options.out_dir) || std::filesystem::is_directory(options.out_dir),
+                    options.out_dir.string() << ": exists and is not a folder");
+    options.threads = o.threads;
+    options.quiet = o.quiet;
+    const RunSummary s = run_scene(scene, options);
+    std::printf("run %s: %ld steps to t = %.6g s in %.3f s on %d threads; state hash %s; outputs in %s\n",
+                scene.run.name.c_str(), s.steps, s.time, s.wall_s, s.threads, s.state_hash.c_str(),
+                s.out_dir.string().c_str());
+    return 0;
+  }
+  if (*o.verify) {
+    if (o.list) {
+      for (const auto& c : verification::all_cases())
+        std::printf("%-32s %s%s\n", c.name.c_str(), c.summary.c_str(), c.heavy ? " [heavy]" : "");
+      return 0;
+    }
+    verification::VerifyOptions options{o.root, o.reports_dir, o.references_dir, o.verify_threads, !o.verbose, o.heavy};
+    const int rc = verification::run_verification(o.case_names, options);
+    std::printf("reports in %s (report.md, summary.json)\n", o.reports_dir.string().c_str());
+    return rc;
+  }
+  if (*o.compare) {
+    const auto outcome = verification::compare_paths(o.path_a, o.path_b, {o.rtol, o.atol}, !o.no_case_tol);
+    for (const auto& p : outcome.problems) std::printf("problem  %s\n", p.c_str());
+    for (const auto& c : outcome.columns) {
+      std::printf("%-4s %-28s %-32s max |diff| %.3e  normalised %.3e\n", c.pass ? "ok" : "DIFF", c.file.c_str(),
+                  c.column.c_str(), c.max_abs_diff, c.max_normalized);
+    }
+    std::printf("%s\n", outcome.pass() ? "same within tolerances" : "DIFFERENT");
+    return outcome.pass() ? 0 : 1;
+  }
+  if (*o.bless) {
+    verification::bless_case(o.bless_case_name, o.reports_dir / o.bless_case_name,
+                             o.root / "reference_data" / o.bless_case_name, o.reason, o.force, o.allow_dirty);
+    std::printf("blessed %s into %s\n", o.bless_case_name.c_str(),
+                (o.root / "reference_data" / o.bless_case_name / "regression").string().c_str());
+    return 0;
+  }
+  if (*o.bench) {
+    verification::BenchOptions options{o.root, o.reports_dir, o.repeats, o.quick};
+    const int rc = verification::run_benchmarks(o.bench_names, options);
+    verification::write_summary_and_report(o.reports_dir);
+    std::printf("benchmarks in %s\n", (o.reports_dir / "benchmarks").string().c_str());
+    return rc;
+  }
+  if (*o.schema) {
+    print_schema(o.schema_json);
+    return 0;
+  }
+  if (*o.report) {
+    const auto summary = verification::write_summary_and_report(o.reports_dir);
+    for (const auto& p : summary.problems) std::fprintf(stderr, "sphfdem report: %s\n", p.c_str());
+    std::printf("wrote %s and %s: %s\n", (o.reports_dir / "summary.json").string().c_str(),
+                (o.reports_dir / "report.md").string().c_str(), summary.status.c_str());
+    // 1 unless the folder is a complete, passing o.report of one committed revision.
+    return summary.status == "pass" ? 0 : 1;
+  }
+  std::cout << app.help() << "\n";
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"sphfdem: SPH-FDEM debris-flow and check-dam solver with a verification harness"};
   app.require_subcommand(0, 1);
-  bool show_version = false;
-  app.add_flag("--version", show_version, "print version, git revision, compiler, build type and flags");
-
-  std::filesystem::path root = SPHFDEM_SOURCE_DIR;
-  std::filesystem::path reports_dir;
-
-  auto* run = app.add_subcommand("run", "run one scene");
-  std::filesystem::path scene_file, out_dir;
-  int threads = -1;
-  bool quiet = false;
-  run->add_option("scene", scene_file, "scene file (TOML)")->required();
-  run->add_option("--out", out_dir, "output folder (default: output/<run name>)");
-  run->add_option("--threads", threads, "OpenMP threads (default: the scene's [run] threads; 0 = all cores)")
-      ->check(CLI::NonNegativeNumber);
-  run->add_flag("--quiet", quiet, "no option listing and no progress");
-  std::vector<std::string> overrides;
-  run->add_option("--set", overrides,
-                  "override a scene key before validation, section.key=TOML value (repeatable), e.g. "
-                  "--set sph.dp=0.01 --set fluid_box.0.max=[1,1,0.5]");
-
-  auto* verify = app.add_subcommand("verify", "run verification cases and write reports");
-  std::vector<std::string> case_names;
-  int verify_threads = 0;
-  bool heavy = false, list = false, verbose = false;
-  verify->add_option("cases", case_names, "cases to run (default: every case not labelled heavy)");
-  verify->add_option("--reports", reports_dir, "report folder (default: <root>/reports)");
-  verify->add_option("--root", root, "source tree holding verification/ and reference_data/");
-  std::filesystem::path references_dir;
-  verify->add_option("--references", references_dir,
-                     "blessed references to compare against (default: <root>/reference_data)");
-  verify->add_option("--threads", verify_threads, "OpenMP threads (0 = all cores)")->check(CLI::NonNegativeNumber);
-  verify->add_flag("--heavy", heavy, "include heavy cases when no case is named");
-  verify->add_flag("--list", list, "list the cases and exit");
-  verify->add_flag("--verbose", verbose, "show the runs' option listings and progress");
-
-  auto* compare = app.add_subcommand("compare", "compare run A against reference B (CSV files or folders)");
-  std::filesystem::path path_a, path_b;
-  double rtol = 0.0, atol = 0.0;
-  bool no_case_tol = false;
-  compare->add_option("A", path_a, "candidate: a CSV file or a folder of them")->required();
-  compare->add_option("B", path_b, "reference: a CSV file or a folder of them")->required();
-  compare->add_option("--rtol", rtol, "relative tolerance when the reference declares none")->check(CLI::NonNegativeNumber);
-  compare->add_option("--atol", atol, "absolute tolerance when the reference declares none")->check(CLI::NonNegativeNumber);
-  compare->add_flag("--no-case-tolerances", no_case_tol, "ignore the compare.json of the reference folder");
-
-  auto* bless = app.add_subcommand("bless", "make a case's current regression series its reference");
-  std::string bless_case_name, reason;
-  bool force = false;
-  bless->add_option("case", bless_case_name, "the case")->required();
-  bless->add_option("--reason", reason, "why the reference changes (recorded)")->required();
-  bless->add_option("--reports", reports_dir, "report folder (default: <root>/reports)");
-  bless->add_option("--root", root, "source tree holding verification/ and reference_data/");
-  bless->add_flag("--force", force, "bless even though the case does not pass");
-  bool allow_dirty = false;
-  bless->add_flag("--allow-dirty", allow_dirty,
-                  "bless results of a build from uncommitted code (its revision cannot be checked out)");
-
-  auto* bench = app.add_subcommand("bench", "run benchmarks (throughput), write reports/benchmarks and the report");
-  std::vector<std::string> bench_names;
-  int repeats = 3;
-  bool quick = false;
-  bench->add_option("benchmarks", bench_names, "benchmarks to run (default: all; known: dambreak)");
-  bench->add_option("--reports", reports_dir, "report folder (default: <root>/reports)");
-  bench->add_option("--root", root, "source tree");
-  bench->add_option("--repeats", repeats, "runs per figure; the median is reported")->check(CLI::PositiveNumber);
-  bench->add_flag("--quick", quick, "the smallest size only (a smoke test)");
-
-  auto* schema = app.add_subcommand("schema", "print every scene key with type, unit, range, default and doc");
-  bool schema_json = false;
-  schema->add_flag("--json", schema_json, "as JSON");
-
-  auto* report = app.add_subcommand("report", "regenerate summary.json and report.md from result.json files");
-  report->add_option("--reports", reports_dir, "report folder (default: <root>/reports)");
-  report->add_option("--root", root, "source tree");
-
+  CliOptions o;
+  declare_options(app, o);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -153,74 +241,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (show_version) {
-      std::cout << version_text() << "\n";
-      return 0;
-    }
-    if (reports_dir.empty()) reports_dir = root / "reports";
-    if (*run) {
-      const Scene scene = read_scene(scene_file, SceneUse::run, overrides);
-      RunOptions options;
-      options.out_dir = out_dir.empty() ? std::filesystem::path("output") / scene.run.name : out_dir;
-      SPHFDEM_REQUIRE(input, !std::filesystem::exists(options.out_dir) || std::filesystem::is_directory(options.out_dir),
-                      options.out_dir.string() << ": exists and is not a folder");
-      options.threads = threads;
-      options.quiet = quiet;
-      const RunSummary s = run_scene(scene, options);
-      std::printf("run %s: %ld steps to t = %.6g s in %.3f s on %d threads; state hash %s; outputs in %s\n",
-                  scene.run.name.c_str(), s.steps, s.time, s.wall_s, s.threads, s.state_hash.c_str(),
-                  s.out_dir.string().c_str());
-      return 0;
-    }
-    if (*verify) {
-      if (list) {
-        for (const auto& c : verification::all_cases())
-          std::printf("%-32s %s%s\n", c.name.c_str(), c.summary.c_str(), c.heavy ? " [heavy]" : "");
-        return 0;
-      }
-      verification::VerifyOptions options{root, reports_dir, references_dir, verify_threads, !verbose, heavy};
-      const int rc = verification::run_verification(case_names, options);
-      std::printf("reports in %s (report.md, summary.json)\n", reports_dir.string().c_str());
-      return rc;
-    }
-    if (*compare) {
-      const auto outcome = verification::compare_paths(path_a, path_b, {rtol, atol}, !no_case_tol);
-      for (const auto& p : outcome.problems) std::printf("problem  %s\n", p.c_str());
-      for (const auto& c : outcome.columns) {
-        std::printf("%-4s %-28s %-32s max |diff| %.3e  normalised %.3e\n", c.pass ? "ok" : "DIFF", c.file.c_str(),
-                    c.column.c_str(), c.max_abs_diff, c.max_normalized);
-      }
-      std::printf("%s\n", outcome.pass() ? "same within tolerances" : "DIFFERENT");
-      return outcome.pass() ? 0 : 1;
-    }
-    if (*bless) {
-      verification::bless_case(bless_case_name, reports_dir / bless_case_name,
-                               root / "reference_data" / bless_case_name, reason, force, allow_dirty);
-      std::printf("blessed %s into %s\n", bless_case_name.c_str(),
-                  (root / "reference_data" / bless_case_name / "regression").string().c_str());
-      return 0;
-    }
-    if (*bench) {
-      verification::BenchOptions options{root, reports_dir, repeats, quick};
-      const int rc = verification::run_benchmarks(bench_names, options);
-      verification::write_summary_and_report(reports_dir);
-      std::printf("benchmarks in %s\n", (reports_dir / "benchmarks").string().c_str());
-      return rc;
-    }
-    if (*schema) {
-      print_schema(schema_json);
-      return 0;
-    }
-    if (*report) {
-      const auto summary = verification::write_summary_and_report(reports_dir);
-      for (const auto& p : summary.problems) std::fprintf(stderr, "sphfdem report: %s\n", p.c_str());
-      std::printf("wrote %s and %s: %s\n", (reports_dir / "summary.json").string().c_str(),
-                  (reports_dir / "report.md").string().c_str(), summary.status.c_str());
-      // 1 unless the folder is a complete, passing report of one committed revision.
-      return summary.status == "pass" ? 0 : 1;
-    }
-    std::cout << app.help() << "\n";
-    return 0;
+    return execute(app, o);
   } catch (const Error& e) {
     const char* label = e.kind() == ErrorKind::input ? "error" : e.kind() == ErrorKind::instability ? "unstable" : "internal error";
     std::fprintf(stderr, "sphfdem: %s: %s\n", label, e.what());

@@ -83,9 +83,9 @@ BlockContact::BlockContact(const BlockMesh& mesh, const BlockContactParams& p) :
   // Cells about the mean face edge: faces are binned into every cell they overlap.
   cell_ = std::max(mean_edge, 2.0 * p_.thickness);
   records_.assign(slaves_.size(), Record{});
-  tangential_.assign(slaves_.size(), Vec3::Zero());
-  last_face_.assign(slaves_.size(), -1);
-  deepest_.assign(slaves_.size(), 0.0);
+  history_.assign(slaves_.size(), History{});
+  trial_ = history_;
+  pending_ = false;
 }
 
 double BlockContact::stored_energy() const {
@@ -95,12 +95,12 @@ double BlockContact::stored_energy() const {
     if (r.face < 0) continue;
     const double k1 = r.stiffness;
     const double k2 = k1 / (p_.restitution * p_.restitution);
-    const double g = r.gap, gmax = deepest_[s];
+    const double g = r.gap, gmax = history_[s].deepest;
     // On the loading line 1/2 k1 g^2; below the deepest gap the unloading line k2 (g - g0),
     // g0 = gmax (1 - k1/k2), holds 1/2 k2 (g - g0)^2.
     const double g0 = gmax * (1.0 - k1 / k2);
     const double normal = g >= gmax ? 0.5 * k1 * g * g : (g > g0 ? 0.5 * k2 * (g - g0) * (g - g0) : 0.0);
-    e[s] = normal + (k1 > 0.0 ? 0.5 * tangential_[s].squaredNorm() / k1 : 0.0);
+    e[s] = normal + (k1 > 0.0 ? 0.5 * history_[s].tangential.squaredNorm() / k1 : 0.0);
   }
   return pairwise_sum(e);
 }
@@ -128,11 +128,16 @@ double BlockContact::max_stiffness_over_mass(const std::vector<double>& node_mas
 
 void BlockContact::reset() {
   records_.assign(slaves_.size(), Record{});
-  tangential_.assign(slaves_.size(), Vec3::Zero());
-  last_face_.assign(slaves_.size(), -1);
-  deepest_.assign(slaves_.size(), 0.0);
+  history_.assign(slaves_.size(), History{});
+  trial_ = history_;
+  pending_ = false;
   active_ = 0;
   max_gap_ = 0.0;
+}
+
+void BlockContact::commit_history() {
+  if (pending_) history_.swap(trial_);
+  pending_ = false;
 }
 
 void BlockContact::release_interface(std::size_t e) {
@@ -196,17 +201,20 @@ void BlockContact::add_forces(const double* x, const double* x_prev, double* f) 
     return;
   }
   build_grid(x);
+  pending_ = true;
   const long ns = static_cast<long>(slaves_.size());
   // 1. Narrow phase per slave (gather form: each slave writes only its own record).
 #pragma omp parallel for schedule(static) if (ns >= 2048)
   for (long s = 0; s < ns; ++s) {
     const int node = slaves_[s];
+    History& next = trial_[s];
+    next = history_[s];
     Record rec;
     if (active_faces_of_node_[node] == 0) {  // inside a bonded assembly: no surface to touch
       records_[s] = rec;
-      tangential_[s].setZero();
-      last_face_[s] = -1;
-      deepest_[s] = 0.0;
+      next.tangential.setZero();
+      next.last_face = -1;
+      next.deepest = 0.0;
       continue;
     }
     const int block = mesh_.node_block[node];
@@ -266,9 +274,9 @@ void BlockContact::add_forces(const double* x, const double* x_prev, double* f) 
     const bool behind = rec.face >= 0;
     if (rec.face >= 0 && !behind) rec.face = -1;  // nearest face is in front: no contact
     if (rec.face < 0) {
-      tangential_[s].setZero();
-      last_face_[s] = -1;
-      deepest_[s] = 0.0;
+      next.tangential.setZero();
+      next.last_face = -1;
+      next.deepest = 0.0;
       records_[s] = rec;
       continue;
     }
@@ -276,32 +284,32 @@ void BlockContact::add_forces(const double* x, const double* x_prev, double* f) 
     double fn = 0.0;
     const double k1 = p_.normal_stiffness * slave_area(node, best_n, x);
     if (!(k1 > 0.0)) {  // no exposed area facing the master face: nothing to press with
-      tangential_[s].setZero();
-      last_face_[s] = -1;
-      deepest_[s] = 0.0;
+      next.tangential.setZero();
+      next.last_face = -1;
+      next.deepest = 0.0;
       records_[s] = Record{};
       continue;
     }
     rec.stiffness = k1;
-    if (best >= deepest_[s]) {
-      deepest_[s] = best;
+    if (best >= next.deepest) {
+      next.deepest = best;
       fn = k1 * best;
     } else {
       const double k2 = k1 / (p_.restitution * p_.restitution);
-      fn = std::max(0.0, k1 * deepest_[s] + k2 * (best - deepest_[s]));
+      fn = std::max(0.0, k1 * next.deepest + k2 * (best - next.deepest));
     }
     // Friction: slip increment of the slave against the contact point on the face.
     const Face& face = faces_[rec.face];
     Vec3 slip = (p - at(x_prev, node));
     for (int k = 0; k < 3; ++k) slip -= rec.w[k] * (at(x, face.node[k]) - at(x_prev, face.node[k]));
     slip -= slip.dot(best_n) * best_n;
-    Vec3 ft = last_face_[s] >= 0 ? Vec3(tangential_[s] - tangential_[s].dot(best_n) * best_n) : Vec3::Zero();
+    Vec3 ft = next.last_face >= 0 ? Vec3(next.tangential - next.tangential.dot(best_n) * best_n) : Vec3::Zero();
     ft -= k1 * slip;  // k_t = k_n
     const double limit = p_.friction * fn;
     const double mag = ft.norm();
     if (mag > limit) ft *= (mag > 0.0 ? limit / mag : 0.0);  // sliding
-    tangential_[s] = ft;
-    last_face_[s] = rec.face;
+    next.tangential = ft;
+    next.last_face = rec.face;
     rec.force = fn * best_n + ft;
     rec.gap = best;
     records_[s] = rec;

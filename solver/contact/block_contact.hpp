@@ -41,9 +41,11 @@ class BlockContact {
   BlockContact(const BlockMesh& mesh, const BlockContactParams& p);
 
   // Adds contact forces to f (3 per node) at current positions x (3 per node), given the
-  // positions of the previous call (for the slip increment). Advances the friction history:
-  // call once per step.
+  // positions at the last commit (for the slip increment), from the committed friction history;
+  // the history they imply is kept as a trial.
   void add_forces(const double* x, const double* x_prev, double* f);
+  // The last add_forces' trial history (stick springs, deepest gaps) becomes the committed one.
+  void commit_history();
   // Interface element e has failed: its two faces become contact surfaces, and its nodes
   // lose one bond to the block across. A node with no bond left to a block can touch that
   // block's faces. Intact interface faces are no contact surface at all, so a bonded structure
@@ -96,11 +98,15 @@ class BlockContact {
   // grid
   double cell_ = 0.0;  // smallest cell edge of the broad phase [m]
   BoxBins bins_;
-  // per slave: this step's record and the friction history
+  // per slave: this step's record and the friction history, committed and trial
+  struct History {
+    Vec3 tangential = Vec3::Zero();  // the stick spring's force [N]
+    int last_face = -1;              // the face of the last contact, or -1
+    double deepest = 0.0;            // deepest gap of the current contact [m]
+  };
   std::vector<Record> records_;
-  std::vector<Vec3> tangential_;
-  std::vector<int> last_face_;
-  std::vector<double> deepest_;  // per slave: deepest gap of the current contact [m]
+  std::vector<History> history_, trial_;
+  bool pending_ = false;  // add_forces wrote a trial since the last commit
   // bonds: node -> (partner block, intact interface elements) pairs
   std::vector<std::vector<std::pair<int, int>>> bonds_;
   long active_ = 0;

@@ -118,7 +118,12 @@ void FdemSystem::reset_history() {
   state_.assign(3 * nc, CohesiveState{});
   prev_normal_.assign(3 * nc, 0.0);
   prev_shear_sq_.assign(3 * nc, 0.0);
+  state_trial_ = state_;
+  normal_trial_ = prev_normal_;
+  shear_sq_trial_ = prev_shear_sq_;
   removed_.assign(nc, 0);
+  failed_trial_.assign(nc, 0);
+  trial_ = false;
   health_.clear();
   if (contact_) {
     contact_ = std::make_unique<BlockContact>(mesh_, contact_->params());
@@ -135,7 +140,7 @@ std::string FdemSystem::dof_name(std::size_t dof) const {
   return b;
 }
 
-void FdemSystem::forces(std::span<const double> u, std::span<double> f) const {
+void FdemSystem::forces(std::span<const double> u, std::span<double> f) {
   const long nt = static_cast<long>(mesh_.tetrahedra.size());
   const long nc = static_cast<long>(mesh_.interfaces.size());
   const long nn = static_cast<long>(mesh_.nodes.size());
@@ -163,6 +168,7 @@ void FdemSystem::forces(std::span<const double> u, std::span<double> f) const {
 #pragma omp for schedule(static)
     for (long e = 0; e < nc; ++e) {
       double* out = &coh_force_[18 * e];
+      failed_trial_[e] = 0;
       if (removed_[e]) {
         std::fill(out, out + 18, 0.0);
         continue;
@@ -176,18 +182,18 @@ void FdemSystem::forces(std::span<const double> u, std::span<double> f) const {
         const double dn = sep.opening[k];
         const Vec3& ds = sep.shear[k];
         const double ds2 = ds.squaredNorm();
-        const CohesiveTraction t = update_cohesive(coh, state_[q], dn, ds, prev_normal_[q], prev_shear_sq_[q]);
-        prev_normal_[q] = dn;
-        prev_shear_sq_[q] = ds2;
-        if (state_[q].damage < 1.0) all_failed = false;
+        state_trial_[q] = state_[q];
+        const CohesiveTraction t = update_cohesive(coh, state_trial_[q], dn, ds, prev_normal_[q], prev_shear_sq_[q]);
+        normal_trial_[q] = dn;
+        shear_sq_trial_[q] = ds2;
+        if (state_trial_[q].damage < 1.0) all_failed = false;
         const Vec3 traction = t.normal * n + t.shear;
         for (int d = 0; d < 3; ++d) {
           out[3 * k + d] = w * traction[d];         // on the a side: pulled towards b
           out[9 + 3 * k + d] = -w * traction[d];    // on the b side: pulled towards a
         }
       }
-      if (all_failed) removed_[e] = 1;  // from the next step on; this step's forces are those at D = 1
-      // (1: newly removed; the serial pass below frees its faces for contact and marks it 2)
+      if (all_failed) failed_trial_[e] = 1;  // removed at the commit; this step's forces are those at D = 1
     }
     // 3. Gather per node in a fixed order, plus gravity.
 #pragma omp for schedule(static)
@@ -210,20 +216,14 @@ void FdemSystem::forces(std::span<const double> u, std::span<double> f) const {
   }
   for (long e = 0; e < nt && first_inverted < 0; ++e)
     if (tet_inverted_[e]) first_inverted = e;
-  // 4. Contact between free faces, once failed interfaces have released theirs.
-  for (long e = 0; e < nc; ++e) {
-    if (removed_[e] != 1) continue;
-    if (contact_) contact_->release_interface(static_cast<std::size_t>(e));
-    removed_[e] = 2;
-  }
+  // 4. Contact between free faces: the outer faces and those of removed interfaces.
   if (contact_) {
     x_.resize(3 * nn);
     for (long i = 0; i < nn; ++i)
       for (int d = 0; d < 3; ++d) x_[3 * i + d] = mesh_.nodes[i][d] + u[3 * i + d];
-    if (x_prev_.size() != x_.size()) x_prev_ = x_;
-    contact_->add_forces(x_.data(), x_prev_.data(), f.data());
-    x_prev_.swap(x_);
+    contact_->add_forces(x_.data(), x_prev_.size() == x_.size() ? x_prev_.data() : x_.data(), f.data());
   }
+  trial_ = true;
   if (first_inverted >= 0 && health_.empty()) {
     const auto& t = mesh_.tetrahedra[first_inverted];
     const Vec3 x0 = node_position(mesh_, u, t[0]);
@@ -231,6 +231,29 @@ void FdemSystem::forces(std::span<const double> u, std::span<double> f) const {
     std::snprintf(b, sizeof b, "tetrahedron %ld (block %d) inverted (det F <= 0) near %.6g %.6g %.6g m",
                   first_inverted, mesh_.tet_block[first_inverted], x0.x(), x0.y(), x0.z());
     health_ = b;
+  }
+}
+
+void FdemSystem::commit_history() {
+  if (!trial_) return;
+  trial_ = false;
+  // Removed elements kept their committed state through the evaluation: copy, not swap, for them.
+  const std::size_t nc = mesh_.interfaces.size();
+  for (std::size_t e = 0; e < nc; ++e) {
+    if (removed_[e]) continue;
+    for (std::size_t q = 3 * e; q < 3 * e + 3; ++q) {
+      state_[q] = state_trial_[q];
+      prev_normal_[q] = normal_trial_[q];
+      prev_shear_sq_[q] = shear_sq_trial_[q];
+    }
+    if (failed_trial_[e]) {
+      removed_[e] = 1;
+      if (contact_) contact_->release_interface(e);
+    }
+  }
+  if (contact_) {
+    contact_->commit_history();
+    x_prev_.swap(x_);
   }
 }
 

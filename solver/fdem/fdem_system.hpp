@@ -52,8 +52,13 @@ class FdemSystem final : public MechanicalSystem {
 
   std::size_t dof_count() const override { return inverse_mass_.size(); }
   std::span<const double> inverse_mass() const override { return inverse_mass_; }
-  // Also advances the cohesive history (damage never heals): call once per step, in order.
-  void forces(std::span<const double> u, std::span<double> f) const override;
+  // Forces from the committed cohesive and contact history; the history they imply at u is
+  // kept as a trial until commit_history().
+  void forces(std::span<const double> u, std::span<double> f) override;
+  // The trial becomes the history: the points' damage and their last separations, the contact's
+  // friction springs; interface elements whose three points reached D = 1 are removed and their
+  // faces join the block contact from the next evaluation on.
+  void commit_history() override;
   // 1 / sqrt(1/tetrahedra_step^2 + 1/cohesive_step^2), see fdem_system.cpp.
   double stable_step() const override;
   double strain_energy(std::span<const double> u) const override;
@@ -101,13 +106,17 @@ class FdemSystem final : public MechanicalSystem {
   std::size_t probe_dof_ = 0;
   double tet_step_ = INFINITY;
   std::unique_ptr<BlockContact> contact_;
-  mutable std::vector<double> x_, x_prev_;  // current and previous positions, for contact
-  // per-step scratch and history (mutable: forces() is the one place that advances them)
-  mutable std::vector<double> tet_force_, coh_force_;
-  mutable std::vector<CohesiveState> state_;           // 3 per element
-  mutable std::vector<double> prev_normal_, prev_shear_sq_;  // 3 per element
-  mutable std::vector<char> removed_, tet_inverted_;
-  mutable std::string health_;
+  // The evaluation's work arrays (forces() fills them; nothing outlives the step in them).
+  std::vector<double> tet_force_, coh_force_;
+  std::vector<char> tet_inverted_;
+  std::string health_;  // the first inverted element, once found
+  // Committed history, changed by commit_history() alone, and forces()' trial of it.
+  std::vector<CohesiveState> state_, state_trial_;                     // 3 per element
+  std::vector<double> prev_normal_, prev_shear_sq_;                    // 3 per element
+  std::vector<double> normal_trial_, shear_sq_trial_;
+  std::vector<char> removed_, failed_trial_;  // per element: removed; all three points at D = 1
+  std::vector<double> x_, x_prev_;  // node positions at the evaluation and at the last commit, for contact
+  bool trial_ = false;              // forces() ran since the last commit
 };
 
 }  // namespace sphfdem

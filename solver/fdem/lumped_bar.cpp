@@ -25,7 +25,7 @@ LumpedBar::LumpedBar(const LumpedBarParams& params) : p_(params) {
   element_force_.assign(static_cast<std::size_t>(p_.elements), 0.0);
 }
 
-void LumpedBar::forces(std::span<const double> u, std::span<double> f) const {
+void LumpedBar::forces(std::span<const double> u, std::span<double> f) {
   const double stiffness = p_.youngs_modulus * p_.area / element_length();
   const long ne = p_.elements;
   const long nn = ne + 1;

@@ -25,7 +25,7 @@ class LumpedBar final : public MechanicalSystem {
   explicit LumpedBar(const LumpedBarParams& params);
   std::size_t dof_count() const override { return inverse_mass_.size(); }
   std::span<const double> inverse_mass() const override { return inverse_mass_; }
-  void forces(std::span<const double> u, std::span<double> f) const override;
+  void forces(std::span<const double> u, std::span<double> f) override;
   double stable_step() const override;
   double strain_energy(std::span<const double> u) const override;
   std::string dof_name(std::size_t dof) const override { return "node " + std::to_string(dof); }
@@ -39,7 +39,7 @@ class LumpedBar final : public MechanicalSystem {
  private:
   LumpedBarParams p_;
   std::vector<double> inverse_mass_;
-  mutable std::vector<double> element_force_;  // scratch, sized once: no allocation per step
+  std::vector<double> element_force_;  // scratch, sized once: no allocation per step
 };
 
 }  // namespace sphfdem

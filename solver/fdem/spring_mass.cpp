@@ -11,7 +11,7 @@ SpringMass::SpringMass(double mass, double stiffness)
   SPHFDEM_VERIFY(mass > 0.0 && stiffness > 0.0, "spring-mass needs positive mass and stiffness");
 }
 
-void SpringMass::forces(std::span<const double> u, std::span<double> f) const { f[0] = -stiffness_ * u[0]; }
+void SpringMass::forces(std::span<const double> u, std::span<double> f) { f[0] = -stiffness_ * u[0]; }
 
 double SpringMass::stable_step() const { return 2.0 * std::sqrt(mass_ / stiffness_); }
 

@@ -10,7 +10,7 @@ class SpringMass final : public MechanicalSystem {
   SpringMass(double mass, double stiffness);
   std::size_t dof_count() const override { return 1; }
   std::span<const double> inverse_mass() const override { return {&inverse_mass_, 1}; }
-  void forces(std::span<const double> u, std::span<double> f) const override;
+  void forces(std::span<const double> u, std::span<double> f) override;
   // A single spring-mass: omega = sqrt(k/m), so the estimate 2/omega is exact.
   double stable_step() const override;
   double strain_energy(std::span<const double> u) const override;

@@ -77,135 +77,129 @@ class Tokens {
   std::size_t pos_ = 0;
 };
 
-}  // namespace
+// $MeshFormat: version 4.1, ASCII.
+void read_format(Tokens& in) {
+  const std::string wv = in.where();
+  const std::string version = in.next("the format version");
+  const long binary = in.integer("the file type (0 for ASCII)");
+  in.integer("the data size");
+  SPHFDEM_REQUIRE(input, version == "4.1",
+                  wv << "Gmsh mesh format " << version << "; allowed: 4.1 (in Gmsh: File > Export, "
+                    << "\"Version 4 ASCII\")");
+  SPHFDEM_REQUIRE(input, binary == 0,
+                  wv << "binary Gmsh mesh; allowed: ASCII (in Gmsh: File > Export, \"Version 4 ASCII\")");
+  in.expect("$EndMeshFormat");
+}
 
-BlockMesh read_gmsh_blocks(const std::filesystem::path& file) {
-  Tokens in(file);
-  std::map<long, Vec3> nodes;                           // Gmsh node tag -> position
-  std::map<long, long> volume_physical;                 // volume entity tag -> physical tag (0: none)
-  std::vector<std::pair<long, std::array<long, 4>>> tets;  // (volume entity, node tags)
-  bool format = false, entities = false;
-  long skipped = 0;
-  while (!in.done()) {
-    const std::string w = in.where();
-    const std::string section = in.next("a section");
-    if (section == "$MeshFormat") {
-      const std::string wv = in.where();
-      const std::string version = in.next("the format version");
-      const long binary = in.integer("the file type (0 for ASCII)");
-      in.integer("the data size");
-      SPHFDEM_REQUIRE(input, version == "4.1",
-                      wv << "Gmsh mesh format " << version << "; allowed: 4.1 (in Gmsh: File > Export, "
-                        << "\"Version 4 ASCII\")");
-      SPHFDEM_REQUIRE(input, binary == 0,
-                      wv << "binary Gmsh mesh; allowed: ASCII (in Gmsh: File > Export, \"Version 4 ASCII\")");
-      in.expect("$EndMeshFormat");
-      format = true;
-    } else if (section == "$Entities") {
-      SPHFDEM_REQUIRE(input, format, w << "$Entities before $MeshFormat");
-      const long points = in.integer("the number of points"), curves = in.integer("the number of curves"),
-                 surfaces = in.integer("the number of surfaces"), volumes = in.integer("the number of volumes");
-      for (long i = 0; i < points; ++i) {
-        in.integer("a point tag");
-        for (int k = 0; k < 3; ++k) in.real("a coordinate");
-        const long n = in.integer("the number of physical tags");
-        for (long j = 0; j < n; ++j) in.integer("a physical tag");
+// $Entities: the physical tag of each volume (0: none); points, curves and surfaces skipped.
+std::map<long, long> read_entities(Tokens& in) {
+  std::map<long, long> volume_physical;
+  const long points = in.integer("the number of points"), curves = in.integer("the number of curves"),
+             surfaces = in.integer("the number of surfaces"), volumes = in.integer("the number of volumes");
+  for (long i = 0; i < points; ++i) {
+    in.integer("a point tag");
+    for (int k = 0; k < 3; ++k) in.real("a coordinate");
+    const long n = in.integer("the number of physical tags");
+    for (long j = 0; j < n; ++j) in.integer("a physical tag");
+  }
+  auto bounded = [&](long count, const char* bounding) {
+    for (long i = 0; i < count; ++i) {
+      in.integer("an entity tag");
+      for (int k = 0; k < 6; ++k) in.real("a bounding-box coordinate");
+      const long n = in.integer("the number of physical tags");
+      for (long j = 0; j < n; ++j) in.integer("a physical tag");
+      const long b = in.integer(bounding);
+      for (long j = 0; j < b; ++j) in.integer("a bounding entity tag");
+    }
+  };
+  bounded(curves, "the number of bounding points");
+  bounded(surfaces, "the number of bounding curves");
+  for (long i = 0; i < volumes; ++i) {
+    const long tag = in.integer("a volume tag");
+    for (int k = 0; k < 6; ++k) in.real("a bounding-box coordinate");
+    const long n = in.integer("the number of physical tags");
+    long physical = 0;
+    for (long j = 0; j < n; ++j) {
+      const long p = in.integer("a physical tag");
+      if (j == 0) physical = p;
+    }
+    volume_physical[tag] = physical;
+    const long b = in.integer("the number of bounding surfaces");
+    for (long j = 0; j < b; ++j) in.integer("a bounding surface tag");
+  }
+  in.expect("$EndEntities");
+  return volume_physical;
+}
+
+// $Nodes: tag -> position.
+void read_nodes(Tokens& in, std::map<long, Vec3>& nodes) {
+  const long blocks = in.count("the number of node blocks");
+  in.integer("the number of nodes");
+  in.integer("the smallest node tag");
+  in.integer("the largest node tag");
+  for (long b = 0; b < blocks; ++b) {
+    in.integer("the entity dimension");
+    in.integer("the entity tag");
+    const long parametric = in.integer("the parametric flag");
+    const long count = in.count("the number of nodes in the block");
+    std::vector<long> tags(static_cast<std::size_t>(count));
+    for (auto& t : tags) t = in.integer("a node tag");
+    for (long t : tags) {
+      Vec3 x;
+      for (int k = 0; k < 3; ++k) x[k] = in.real("a node coordinate");
+      SPHFDEM_REQUIRE(input, std::isfinite(x.x()) && std::isfinite(x.y()) && std::isfinite(x.z()),
+                      in.where() << "node " << t << " has a non-finite coordinate");
+      if (parametric) {
+        SPHFDEM_FAIL(input, in.where() << "parametric node coordinates are not supported; export without "
+                                          "\"Save parametric coordinates\"");
       }
-      auto bounded = [&](long count, const char* bounding) {
-        for (long i = 0; i < count; ++i) {
-          in.integer("an entity tag");
-          for (int k = 0; k < 6; ++k) in.real("a bounding-box coordinate");
-          const long n = in.integer("the number of physical tags");
-          for (long j = 0; j < n; ++j) in.integer("a physical tag");
-          const long b = in.integer(bounding);
-          for (long j = 0; j < b; ++j) in.integer("a bounding entity tag");
-        }
-      };
-      bounded(curves, "the number of bounding points");
-      bounded(surfaces, "the number of bounding curves");
-      for (long i = 0; i < volumes; ++i) {
-        const long tag = in.integer("a volume tag");
-        for (int k = 0; k < 6; ++k) in.real("a bounding-box coordinate");
-        const long n = in.integer("the number of physical tags");
-        long physical = 0;
-        for (long j = 0; j < n; ++j) {
-          const long p = in.integer("a physical tag");
-          if (j == 0) physical = p;
-        }
-        volume_physical[tag] = physical;
-        const long b = in.integer("the number of bounding surfaces");
-        for (long j = 0; j < b; ++j) in.integer("a bounding surface tag");
-      }
-      in.expect("$EndEntities");
-      entities = true;
-    } else if (section == "$Nodes") {
-      const long blocks = in.count("the number of node blocks");
-      in.integer("the number of nodes");
-      in.integer("the smallest node tag");
-      in.integer("the largest node tag");
-      for (long b = 0; b < blocks; ++b) {
-        in.integer("the entity dimension");
-        in.integer("the entity tag");
-        const long parametric = in.integer("the parametric flag");
-        const long count = in.count("the number of nodes in the block");
-        std::vector<long> tags(static_cast<std::size_t>(count));
-        for (auto& t : tags) t = in.integer("a node tag");
-        for (long t : tags) {
-          Vec3 x;
-          for (int k = 0; k < 3; ++k) x[k] = in.real("a node coordinate");
-          SPHFDEM_REQUIRE(input, std::isfinite(x.x()) && std::isfinite(x.y()) && std::isfinite(x.z()),
-                          in.where() << "node " << t << " has a non-finite coordinate");
-          if (parametric) {
-            SPHFDEM_FAIL(input, in.where() << "parametric node coordinates are not supported; export without "
-                                              "\"Save parametric coordinates\"");
-          }
-          nodes[t] = x;
-        }
-      }
-      in.expect("$EndNodes");
-    } else if (section == "$Elements") {
-      const long blocks = in.count("the number of element blocks");
-      in.integer("the number of elements");
-      in.integer("the smallest element tag");
-      in.integer("the largest element tag");
-      static const std::map<long, int> nodes_of_type = {{1, 2}, {2, 3}, {3, 4}, {4, 4}, {5, 8}, {6, 6}, {7, 5},
-                                                        {8, 3}, {9, 6}, {11, 10}, {15, 1}};
-      for (long b = 0; b < blocks; ++b) {
-        const long dim = in.integer("the entity dimension");
-        const long entity = in.integer("the entity tag");
-        const std::string wt = in.where();
-        const long type = in.integer("the element type");
-        const long count = in.count("the number of elements in the block");
-        auto it = nodes_of_type.find(type);
-        SPHFDEM_REQUIRE(input, it != nodes_of_type.end(),
-                        wt << "element type " << type << " is not supported; allowed: 4-node tetrahedra (type 4) "
-                           << "in volumes, lower-dimensional elements are ignored");
-        SPHFDEM_REQUIRE(input, dim != 3 || type == 4,
-                        wt << "volume " << entity << " holds elements of type " << type
-                           << "; allowed: 4-node tetrahedra (type 4); set Mesh > Element order 1 and no recombination");
-        for (long e = 0; e < count; ++e) {
-          in.integer("an element tag");
-          std::array<long, 4> t{};
-          for (int k = 0; k < it->second; ++k) {
-            const long n = in.integer("a node tag");
-            if (k < 4) t[k] = n;
-          }
-          if (dim == 3) tets.push_back({entity, t});
-          else ++skipped;
-        }
-      }
-      in.expect("$EndElements");
-    } else if (!section.empty() && section[0] == '$') {
-      in.skip_to("$End" + section.substr(1));
-    } else {
-      SPHFDEM_FAIL(input, w << "expected a section such as $MeshFormat, found \"" << section << "\"");
+      nodes[t] = x;
     }
   }
-  SPHFDEM_REQUIRE(input, format, file.string() << ": no $MeshFormat section: not a Gmsh mesh");
-  SPHFDEM_REQUIRE(input, entities, file.string() << ": no $Entities section (MSH 4.1 writes one)");
-  SPHFDEM_REQUIRE(input, !tets.empty(), file.string() << ": no tetrahedra in any volume");
+  in.expect("$EndNodes");
+}
 
-  // Blocks: physical volumes, numbered in ascending physical tag.
+// $Elements: the tetrahedra of volumes, as (volume entity, node tags); lower-dimensional
+// elements are counted and skipped.
+void read_elements(Tokens& in, std::vector<std::pair<long, std::array<long, 4>>>& tets, long& skipped) {
+  const long blocks = in.count("the number of element blocks");
+  in.integer("the number of elements");
+  in.integer("the smallest element tag");
+  in.integer("the largest element tag");
+  static const std::map<long, int> nodes_of_type = {{1, 2}, {2, 3}, {3, 4}, {4, 4}, {5, 8}, {6, 6}, {7, 5},
+                                                    {8, 3}, {9, 6}, {11, 10}, {15, 1}};
+  for (long b = 0; b < blocks; ++b) {
+    const long dim = in.integer("the entity dimension");
+    const long entity = in.integer("the entity tag");
+    const std::string wt = in.where();
+    const long type = in.integer("the element type");
+    const long count = in.count("the number of elements in the block");
+    auto it = nodes_of_type.find(type);
+    SPHFDEM_REQUIRE(input, it != nodes_of_type.end(),
+                    wt << "element type " << type << " is not supported; allowed: 4-node tetrahedra (type 4) "
+                       << "in volumes, lower-dimensional elements are ignored");
+    SPHFDEM_REQUIRE(input, dim != 3 || type == 4,
+                    wt << "volume " << entity << " holds elements of type " << type
+                       << "; allowed: 4-node tetrahedra (type 4); set Mesh > Element order 1 and no recombination");
+    for (long e = 0; e < count; ++e) {
+      in.integer("an element tag");
+      std::array<long, 4> t{};
+      for (int k = 0; k < it->second; ++k) {
+        const long n = in.integer("a node tag");
+        if (k < 4) t[k] = n;
+      }
+      if (dim == 3) tets.push_back({entity, t});
+      else ++skipped;
+    }
+  }
+  in.expect("$EndElements");
+}
+
+// The blocks: physical volumes, numbered in ascending physical tag; nodes duplicated per block
+// so that blocks meet at interfaces.
+BlockMesh assemble_blocks(const std::filesystem::path& file, const std::map<long, Vec3>& nodes,
+                          const std::map<long, long>& volume_physical,
+                          const std::vector<std::pair<long, std::array<long, 4>>>& tets) {
   std::map<long, int> block_of_physical;
   std::map<long, bool> meshed;
   for (const auto& [volume, t] : tets) meshed[volume] = true;
@@ -250,6 +244,41 @@ BlockMesh read_gmsh_blocks(const std::filesystem::path& file) {
   mesh.source = "Gmsh mesh " + file.filename().string() + ": " + std::to_string(mesh.blocks) + " physical volumes";
   check_block_mesh(mesh);
   return mesh;
+}
+
+}  // namespace
+
+BlockMesh read_gmsh_blocks(const std::filesystem::path& file) {
+  Tokens in(file);
+  std::map<long, Vec3> nodes;                           // Gmsh node tag -> position
+  std::map<long, long> volume_physical;                 // volume entity tag -> physical tag (0: none)
+  std::vector<std::pair<long, std::array<long, 4>>> tets;  // (volume entity, node tags)
+  bool format = false, entities = false;
+  long skipped = 0;
+  while (!in.done()) {
+    const std::string w = in.where();
+    const std::string section = in.next("a section");
+    if (section == "$MeshFormat") {
+      read_format(in);
+      format = true;
+    } else if (section == "$Entities") {
+      SPHFDEM_REQUIRE(input, format, w << "$Entities before $MeshFormat");
+      volume_physical = read_entities(in);
+      entities = true;
+    } else if (section == "$Nodes") {
+      read_nodes(in, nodes);
+    } else if (section == "$Elements") {
+      read_elements(in, tets, skipped);
+    } else if (!section.empty() && section[0] == '$') {
+      in.skip_to("$End" + section.substr(1));
+    } else {
+      SPHFDEM_FAIL(input, w << "expected a section such as $MeshFormat, found \"" << section << "\"");
+    }
+  }
+  SPHFDEM_REQUIRE(input, format, file.string() << ": no $MeshFormat section: not a Gmsh mesh");
+  SPHFDEM_REQUIRE(input, entities, file.string() << ": no $Entities section (MSH 4.1 writes one)");
+  SPHFDEM_REQUIRE(input, !tets.empty(), file.string() << ": no tetrahedra in any volume");
+  return assemble_blocks(file, nodes, volume_physical, tets);
 }
 
 }  // namespace sphfdem

@@ -18,7 +18,7 @@ CoupledStepper::CoupledStepper(SphSystem& sph, const Scene& scene) : sph_(sph), 
   // pressure: its default stiffness is a tenth of the contact-alone rule (measured on
   // hydrostatic_wall at dp = 0.02 m: the same force history with k_p = 1 N/m as with the full
   // rule, whose spring step halved the time step).
-  const double guard = st.fluid_boundary == "particles" ? 0.1 : 1.0;
+  const double guard = st.fluid_boundary == FluidBoundary::particles ? 0.1 : 1.0;
   const double k_p =
       st.fluid_contact_stiffness > 0.0 ? st.fluid_contact_stiffness : guard * sph.default_contact_stiffness();
   sph.attach_structure("structure", structure_->free_faces(), nodes, st.fluid_friction, k_p, st.fluid_contact_damping);
@@ -28,7 +28,7 @@ CoupledStepper::CoupledStepper(SphSystem& sph, const Scene& scene) : sph_(sph), 
   for (std::size_t i = 0; i < nodes; ++i)
     for (int d = 0; d < 3; ++d) sx_[3 * i + d] = structure_->mesh().nodes[i][d];
   sph.surface_contact()->update_deformable(sx_.data(), sv_.data());
-  if (st.fluid_boundary == "particles") {
+  if (st.fluid_boundary == FluidBoundary::particles) {
     // Boundary particles on the fluid's lattice (its first box), within a kernel support of
     // the faces, so that they continue the fluid's spacing across a face that lies on it.
     const Real3& o = scene.fluid_boxes.empty() ? st.min : scene.fluid_boxes.front().min;
@@ -43,6 +43,7 @@ CoupledStepper::CoupledStepper(SphSystem& sph, const Scene& scene) : sph_(sph), 
 
 void CoupledStepper::structure_accelerations() {
   structure_->forces(su_, sf_);
+  structure_->commit_history();
   const auto im = structure_->inverse_mass();
   for (std::size_t q = 0; q < sf_.size(); ++q) sa_[q] = im[q] * sf_[q];
 }

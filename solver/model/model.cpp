@@ -1,5 +1,6 @@
 #include "model/model.hpp"
 
+#include "model/run_loop.hpp"
 #include "model/sph_run.hpp"
 
 #include <chrono>
@@ -30,10 +31,10 @@ std::vector<double> bar_initial_field(const Scene& scene, const LumpedBar& bar) 
   const BarParams& p = *scene.bar;
   const std::size_t nodes = bar.dof_count();
   std::vector<double> u(nodes, 0.0);
-  if (p.initial_displacement == "random") {
+  if (p.initial_displacement == BarInitialDisplacement::random) {
     Random rng(static_cast<std::uint64_t>(p.seed));
     for (std::size_t i = 0; i < nodes; ++i) u[i] = rng.uniform(-p.amplitude, p.amplitude);
-  } else if (p.initial_displacement == "first_mode") {
+  } else if (p.initial_displacement == BarInitialDisplacement::first_mode) {
     const bool left = bar.params().fix_left, right = bar.params().fix_right;
     for (std::size_t i = 0; i < nodes; ++i) {
       const double s = static_cast<double>(i) / static_cast<double>(nodes - 1);  // x / L
@@ -85,7 +86,7 @@ std::unique_ptr<FdemSystem> build_structure(const Scene& scene) {
   const CohesiveParams& co = *scene.cohesive;
   const Vec3 lo(st.min[0], st.min[1], st.min[2]), hi(st.max[0], st.max[1], st.max[2]);
   BlockMesh mesh;
-  if (st.blocks == "voronoi") {
+  if (st.blocks == BlockGenerator::voronoi) {
     VoronoiBlockParams vp;
     vp.min = lo;
     vp.max = hi;
@@ -93,7 +94,7 @@ std::unique_ptr<FdemSystem> build_structure(const Scene& scene) {
     vp.seed = st.seed;
     vp.lloyd_iterations = static_cast<int>(st.lloyd_iterations);
     mesh = voronoi_blocks(vp);
-  } else if (st.blocks == "gmsh") {
+  } else if (st.blocks == BlockGenerator::gmsh) {
     mesh = read_gmsh_blocks(st.mesh_file);
   } else {
     std::array<int, 3> n{};
@@ -104,7 +105,7 @@ std::unique_ptr<FdemSystem> build_structure(const Scene& scene) {
   fp.rock = {st.density, st.youngs_modulus, st.poisson_ratio};
   fp.cohesive = {co.stiffness,     co.normal_strength, co.shear_strength, co.mode_I_energy,
                  co.mode_II_energy,
-                 co.criterion == "power_law" ? MixedModeCriterion::power_law : MixedModeCriterion::benzeggagh_kenane,
+                 co.criterion,
                  co.exponent};
   fp.gravity = Vec3(st.gravity[0], st.gravity[1], st.gravity[2]);
   fp.contact = st.contact;
@@ -112,7 +113,7 @@ std::unique_ptr<FdemSystem> build_structure(const Scene& scene) {
   fp.friction = st.friction;
   fp.restitution = st.restitution;
   fp.fixed_nodes.assign(mesh.nodes.size(), 0);
-  if (st.fixed == "base") {
+  if (st.fixed == StructureFixed::base) {
     double base = INFINITY;
     for (const auto& x : mesh.nodes) base = std::min(base, x.z());
     for (std::size_t i = 0; i < mesh.nodes.size(); ++i) fp.fixed_nodes[i] = mesh.nodes[i].z() == base ? 1 : 0;
@@ -158,8 +159,8 @@ Model build_model(const Scene& scene) {
     m.kind = "bar";
     const BarParams& p = *scene.bar;
     LumpedBarParams bp{p.length, p.area, p.density, p.youngs_modulus, p.elements,
-                       p.fixed_end == "left" || p.fixed_end == "both",
-                       p.fixed_end == "right" || p.fixed_end == "both"};
+                       p.fixed_end == BarFixedEnd::left || p.fixed_end == BarFixedEnd::both,
+                       p.fixed_end == BarFixedEnd::right || p.fixed_end == BarFixedEnd::both};
     auto bar = std::make_unique<LumpedBar>(bp);
     m.u0 = bar_initial_field(scene, *bar);
     m.v0.assign(bar->dof_count(), 0.0);
@@ -233,6 +234,111 @@ void finish_run(const Scene& scene, const std::string& model, bool snapshots, do
   SPHFDEM_REQUIRE(instability, summary.status != "unstable", summary.message);
 }
 
+namespace {
+
+// A structure alone (spring, bar or FDEM blocks): central difference at a fixed step, the last
+// good state kept for an unstable run.
+class StructureStepper final : public SceneStepper {
+ public:
+  StructureStepper(const Scene& scene, const Model& model, const RunOptions& options)
+      : scene_(scene),
+        model_(model),
+        system_(*model.system),
+        series_(options.out_dir / "series.csv", series_columns(system_)),
+        integrator_(system_, model.u0, model.v0, model.dt),
+        probe_(system_.probe_dof()),
+        out_dir_(options.out_dir) {
+    if (scene.output.snapshots) snapshots_ = std::make_unique<SnapshotWriter>(options.out_dir / "snapshots");
+  }
+  bool fixed_step() const override { return true; }
+  long fixed_steps() const override { return model_.steps; }
+  double first_step() override { return model_.dt; }
+  double next_step() override { return model_.dt; }
+  void advance(double, double, double) override {
+    integrator_.save(last_good_);
+    integrator_.step();
+  }
+  // The system's own check (e.g. an inverted element), then every displacement and
+  // acceleration finite and every displacement within [run] displacement_limit.
+  std::string health() override {
+    const auto& u = integrator_.displacement();
+    const auto& a = integrator_.acceleration();
+    const double limit = scene_.run.displacement_limit;
+    char b[640];
+    const std::string own = system_.health();
+    if (!own.empty()) {
+      std::snprintf(b, sizeof b, "%s; dt = %.6g s against the stable-step estimate %.6g s", own.c_str(), model_.dt,
+                    model_.stable_step);
+      return b;
+    }
+    for (std::size_t i = 0; i < u.size(); ++i) {
+      if (std::isfinite(u[i]) && std::isfinite(a[i]) && std::fabs(u[i]) <= limit) continue;
+      std::snprintf(b, sizeof b,
+                    "%s has displacement %.6g m and acceleration %.6g m/s^2 (limit %.6g m, [run] "
+                    "displacement_limit); dt = %.6g s against the stable-step estimate %.6g s",
+                    system_.dof_name(i).c_str(), u[i], a[i], limit, model_.dt, model_.stable_step);
+      return b;
+    }
+    return {};
+  }
+  std::string keep_state_after_failure(long, double, long& kept_step, double& kept_time) override {
+    failed_ = true;
+    kept_step = last_good_.step;
+    kept_time = static_cast<double>(last_good_.step) * model_.dt;
+    write_snapshot(kept_step, kept_time, last_good_.u, integrator_.velocity(last_good_));
+    return "last good state (step " + std::to_string(last_good_.step) + ") written";
+  }
+  void after_step(long, double) override {}
+  void series_row(double t, double) override {
+    const auto& u = integrator_.displacement();
+    const std::vector<double> v = integrator_.velocity();
+    const double kinetic = integrator_.kinetic_energy(), strain = system_.strain_energy(u);
+    std::vector<double> row = {t, u[probe_], v[probe_], max_abs(u), kinetic, strain, kinetic + strain};
+    for (double x : system_.extra_series_values(u)) row.push_back(x);
+    series_.row(row);
+  }
+  void snapshot(long step, double t) override {
+    write_snapshot(step, t, integrator_.displacement(), integrator_.velocity());
+  }
+  void commit_series() { series_.commit(); }
+  bool writes_snapshots() const { return snapshots_ != nullptr; }
+  // The state the run ends with (the last good one if it failed), its step count included.
+  std::string state_hash() const {
+    const std::vector<double>& u = failed_ ? last_good_.u : integrator_.displacement();
+    const std::vector<double> v = failed_ ? integrator_.velocity(last_good_) : integrator_.velocity();
+    const std::int64_t steps = failed_ ? last_good_.step : integrator_.step_index();
+    StateHash hash;
+    hash.add(u);
+    hash.add(v);
+    hash.add(std::span<const std::int64_t>(&steps, 1));
+    return hash.hex();
+  }
+
+ private:
+  void write_snapshot(long step, double t, const std::vector<double>& u, const std::vector<double>& v) {
+    if (!snapshots_) return;
+    snapshots_->write(step, t, system_.mesh_fields(u, v));
+    for (auto& [name, mesh] : system_.extra_meshes(u, v)) {
+      auto& writer = extra_snapshots_[name];
+      if (!writer) writer = std::make_unique<SnapshotWriter>(out_dir_ / name);
+      writer->write(step, t, mesh);
+    }
+  }
+  const Scene& scene_;
+  const Model& model_;
+  MechanicalSystem& system_;
+  CsvSeriesWriter series_;
+  CentralDifference integrator_;
+  std::size_t probe_;
+  std::filesystem::path out_dir_;
+  std::unique_ptr<SnapshotWriter> snapshots_;
+  std::map<std::string, std::unique_ptr<SnapshotWriter>> extra_snapshots_;
+  IntegratorState last_good_;
+  bool failed_ = false;
+};
+
+}  // namespace
+
 RunSummary run_scene(const Scene& scene, const RunOptions& options) {
   if (scene.sph) return run_sph_scene(scene, options);
   const auto t_start = std::chrono::steady_clock::now();
@@ -254,137 +360,41 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
                  threads.count());
   }
 
-  // 3. Outputs.
+  // 3. Outputs, and 4. the time loop (model/run_loop.hpp).
   std::filesystem::create_directories(options.out_dir);
-  const MechanicalSystem& system = *model.system;
-  CsvSeriesWriter series(options.out_dir / "series.csv", series_columns(system));
-  std::unique_ptr<SnapshotWriter> snapshots;
-  std::map<std::string, std::unique_ptr<SnapshotWriter>> extra_snapshots;
-  if (scene.output.snapshots) snapshots = std::make_unique<SnapshotWriter>(options.out_dir / "snapshots");
-  CentralDifference integrator(system, model.u0, model.v0, model.dt);
-  const std::size_t probe = system.probe_dof();
-
-  auto sample = [&](const std::vector<double>& u, const std::vector<double>& v, double t, double kinetic) {
-    const double strain = system.strain_energy(u);
-    std::vector<double> row = {t, u[probe], v[probe], max_abs(u), kinetic, strain, kinetic + strain};
-    for (double x : system.extra_series_values(u)) row.push_back(x);
-    series.row(row);
-  };
-  auto snapshot = [&](long step, double t, const std::vector<double>& u, const std::vector<double>& v) {
-    if (!snapshots) return;
-    snapshots->write(step, t, system.mesh_fields(u, v));
-    for (auto& [name, mesh] : system.extra_meshes(u, v)) {
-      auto& writer = extra_snapshots[name];
-      if (!writer) writer = std::make_unique<SnapshotWriter>(options.out_dir / name);
-      writer->write(step, t, mesh);
-    }
-  };
-
-  const double series_dt = scene.output.series_interval;
-  const double snap_dt = scene.output.snapshot_interval;
-  long next_series = 1, next_snap = 1;
-  {
-    const std::vector<double> v = integrator.velocity();
-    sample(integrator.displacement(), v, 0.0, integrator.kinetic_energy());
-    snapshot(0, 0.0, integrator.displacement(), v);
-  }
-
-  // 4. The time loop.
+  StructureStepper stepper(scene, model, options);
   Progress progress(scene.run.end_time, options.log, options.quiet);
-  IntegratorState last_good;
-  RunSummary summary;
-  summary.status = "completed";
-  const double limit = scene.run.displacement_limit;
-  const auto t_loop = std::chrono::steady_clock::now();
-  while (integrator.step_index() < model.steps) {
-    integrator.save(last_good);
-    integrator.step();
-    const double t = integrator.time();
-    // Health: every displacement and acceleration finite and displacement within the limit.
-    const auto& u = integrator.displacement();
-    const auto& a = integrator.acceleration();
-    std::size_t bad = u.size();
-    for (std::size_t i = 0; i < u.size(); ++i) {
-      if (!std::isfinite(u[i]) || !std::isfinite(a[i]) || std::fabs(u[i]) > limit) {
-        bad = i;
-        break;
-      }
-    }
-    const std::string health = system.health();
-    if (!health.empty()) {
-      summary.status = "unstable";
-      char msg[768];
-      std::snprintf(msg, sizeof msg,
-                    "run became unstable at step %ld, t = %.9g s: %s; dt = %.6g s against the stable-step estimate "
-                    "%.6g s; last good state (step %ld) written",
-                    integrator.step_index(), t, health.c_str(), model.dt, model.stable_step, last_good.step);
-      summary.message = msg;
-      snapshot(last_good.step, static_cast<double>(last_good.step) * model.dt, last_good.u,
-               integrator.velocity(last_good));
-      break;
-    }
-    if (bad < u.size()) {
-      summary.status = "unstable";
-      char msg[512];
-      std::snprintf(msg, sizeof msg,
-                    "run became unstable at step %ld, t = %.9g s: %s has displacement %.6g m and acceleration "
-                    "%.6g m/s^2 (limit %.6g m, [run] displacement_limit); dt = %.6g s against the stable-step "
-                    "estimate %.6g s; last good state (step %ld) written",
-                    integrator.step_index(), t, system.dof_name(bad).c_str(), u[bad], a[bad], limit, model.dt,
-                    model.stable_step, last_good.step);
-      summary.message = msg;
-      const double t_good = static_cast<double>(last_good.step) * model.dt;
-      snapshot(last_good.step, t_good, last_good.u, integrator.velocity(last_good));
-      break;
-    }
-    const bool final_step = integrator.step_index() == model.steps;
-    if (series_dt <= 0.0 || t >= static_cast<double>(next_series) * series_dt * (1.0 - 1e-12) || final_step) {
-      sample(u, integrator.velocity(), t, integrator.kinetic_energy());
-      if (series_dt > 0.0) next_series = static_cast<long>(std::floor(t / series_dt * (1.0 + 1e-12))) + 1;
-    }
-    if (final_step) {
-      snapshot(integrator.step_index(), t, u, integrator.velocity());
-    } else if (snap_dt > 0.0 && t >= static_cast<double>(next_snap) * snap_dt * (1.0 - 1e-12)) {
-      snapshot(integrator.step_index(), t, u, integrator.velocity());
-      next_snap = static_cast<long>(std::floor(t / snap_dt * (1.0 + 1e-12))) + 1;
-    }
-    progress.update(integrator.step_index(), t, model.dt);
-  }
-  const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
-  series.commit();
+  const LoopResult loop = run_loop(stepper, {scene.run.end_time, scene.run.max_steps, scene.output.series_interval,
+                                             scene.output.snapshot_interval},
+                                   progress);
+  stepper.commit_series();
 
   // 5. The record of the run. The hash covers the final (or last good) state exactly.
-  const bool unstable = summary.status == "unstable";
-  const std::vector<double>& u_final = unstable ? last_good.u : integrator.displacement();
-  const std::vector<double> v_final = unstable ? integrator.velocity(last_good) : integrator.velocity();
-  const long steps_done = unstable ? last_good.step : integrator.step_index();
-  StateHash hash;
-  hash.add(u_final);
-  hash.add(v_final);
-  const std::int64_t step64 = steps_done;
-  hash.add(std::span<const std::int64_t>(&step64, 1));
-
-  summary.steps = steps_done;
-  summary.time = static_cast<double>(steps_done) * model.dt;
+  RunSummary summary;
+  summary.status = loop.unstable ? "unstable" : "completed";
+  summary.message = loop.message;
+  summary.steps = loop.steps;
+  summary.time = static_cast<double>(loop.steps) * model.dt;
   summary.dt = model.dt;
   summary.stable_step = model.stable_step;
   summary.threads = threads.count();
-  summary.state_hash = hash.hex();
+  summary.state_hash = stepper.state_hash();
   summary.out_dir = options.out_dir;
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  if (!unstable) progress.finish(steps_done, summary.time);
 
+  const MechanicalSystem& system = *model.system;
   nlohmann::json fields = {{"degrees_of_freedom", system.dof_count()},
                            {"dt", model.dt},
                            {"stable_step_estimate", model.stable_step}};
   if (const auto* fdem = dynamic_cast<const FdemSystem*>(&system)) {
     fields["structure"] = structure_record(*fdem);
     fields["element_steps_per_s"] =
-        loop_s > 0.0 ? static_cast<double>(fdem->mesh().tetrahedra.size() + fdem->mesh().interfaces.size()) *
-                           static_cast<double>(steps_done) / loop_s
-                     : 0.0;
+        loop.stepping_s > 0.0
+            ? static_cast<double>(fdem->mesh().tetrahedra.size() + fdem->mesh().interfaces.size()) *
+                  static_cast<double>(loop.steps) / loop.stepping_s
+            : 0.0;
   }
-  finish_run(scene, model.kind, snapshots != nullptr, loop_s, fields, options, summary);
+  finish_run(scene, model.kind, stepper.writes_snapshots(), loop.stepping_s, fields, options, summary);
   return summary;
 }
 

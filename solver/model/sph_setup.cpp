@@ -137,8 +137,8 @@ SphSetup sph_setup(const Scene& scene) {
     // pressure p then lets a particle in by only dp p / (100 rho0 c0^2).
     c.stiffness = f.stiffness > 0.0 ? f.stiffness : default_contact_stiffness(eos, dp);
     const auto v = [](const Real3& r) { return Vec3(r[0], r[1], r[2]); };
-    if (f.kind == "file") c.mesh = read_surface(f.file, f.scale);
-    else if (f.kind == "rectangle") c.mesh = rectangle_mesh(v(f.corner), v(f.edge1), v(f.edge2));
+    if (f.kind == SurfaceKind::file) c.mesh = read_surface(f.file, f.scale);
+    else if (f.kind == SurfaceKind::rectangle) c.mesh = rectangle_mesh(v(f.corner), v(f.edge1), v(f.edge2));
     else c.mesh = box_mesh(v(f.min), v(f.max));
     s.surfaces.push_back(std::move(c));
   }

@@ -10,6 +10,8 @@
 #include <optional>
 #include <string>
 #include <variant>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -104,6 +106,32 @@ class SectionBinding {
                          std::optional<std::string> def, std::string doc) {
     add({std::move(key), ParamType::choice, "", {}, std::move(choices), wrap(def), std::move(doc)},
         member);
+    return *this;
+  }
+  // A choice stored as an enum: the scene names one of `choices`, the struct gets its value, so
+  // no code past the reader compares strings (the echo writes the name back).
+  template <class E>
+    requires std::is_enum_v<E>
+  SectionBinding& choice(std::string key, E T::*member, std::vector<std::pair<std::string, E>> choices, E def,
+                         std::string doc) {
+    std::vector<std::string> names;
+    std::string def_name;
+    for (const auto& [name, value] : choices) {
+      names.push_back(name);
+      if (value == def) def_name = name;
+    }
+    schema_.params.push_back({std::move(key), ParamType::choice, "", {}, std::move(names),
+                              ParamValue(def_name), std::move(doc)});
+    setters_.push_back([member, choices](T& t, const ParamValue& v) {
+      const auto& name = std::get<std::string>(v);
+      for (const auto& [n, value] : choices)
+        if (n == name) t.*member = value;
+    });
+    getters_.push_back([member, choices](const T& t) {
+      for (const auto& [n, value] : choices)
+        if (value == t.*member) return ParamValue(n);
+      return ParamValue(std::string());
+    });
     return *this;
   }
   // Three reals, e.g. a point or a vector; each component must lie in range.

@@ -67,10 +67,14 @@ const SectionBinding<BarParams>& bar_binding() {
               "Young's modulus")
         .integer("elements", &BarParams::elements, "1", Range::closed(1, 1e7), std::nullopt,
                  "number of equal elements")
-        .choice("fixed_end", &BarParams::fixed_end, {"left", "right", "both", "none"}, std::string("left"),
+        .choice("fixed_end", &BarParams::fixed_end,
+                {{"left", BarFixedEnd::left}, {"right", BarFixedEnd::right}, {"both", BarFixedEnd::both}, {"none", BarFixedEnd::none}},
+                BarFixedEnd::left,
                 "which ends are held fixed")
-        .choice("initial_displacement", &BarParams::initial_displacement, {"random", "first_mode", "file"},
-                std::string("random"),
+        .choice("initial_displacement", &BarParams::initial_displacement,
+                {{"random", BarInitialDisplacement::random}, {"first_mode", BarInitialDisplacement::first_mode},
+                 {"file", BarInitialDisplacement::file}},
+                BarInitialDisplacement::random,
                 "initial displacement field: seeded random (excites every mode), the first mode, or a file")
         .real("amplitude", &BarParams::amplitude, "m", Range::positive(), 1.0e-3,
               "largest initial displacement for random and first_mode")
@@ -85,7 +89,7 @@ const SectionBinding<BarParams>& bar_binding() {
 const SectionBinding<MaterialParams>& material_binding() {
   static const auto binding = [] {
     SectionBinding<MaterialParams> b("material", "equation of state of the flowing material (Eq. 13-20)");
-    b.choice("eos", &MaterialParams::eos, {"us_up", "tait"}, std::string("us_up"),
+    b.choice("eos", &MaterialParams::eos, {{"us_up", EosModel::us_up}, {"tait", EosModel::tait}}, EosModel::us_up,
              "equation of state: us_up, the linear Us-Up Mie-Grueneisen form (Eq. 20); tait, weakly compressible water")
         .real("reference_density", &MaterialParams::reference_density, "kg/m^3", Range::positive(),
               std::nullopt, "rho0, density at zero pressure")
@@ -99,7 +103,8 @@ const SectionBinding<MaterialParams>& material_binding() {
               "exponent of the Tait EOS p = B ((rho/rho0)^gamma - 1), B = rho0 c0^2 / gamma")
         .real("background_pressure", &MaterialParams::background_pressure, "Pa", Range::any(), 0.0,
               "constant added to the EOS pressure (keeps SPH particles apart in flows with free tension)")
-        .choice("rheology", &MaterialParams::rheology, {"newtonian", "bingham"}, std::string("newtonian"),
+        .choice("rheology", &MaterialParams::rheology,
+                {{"newtonian", RheologyModel::newtonian}, {"bingham", RheologyModel::bingham}}, RheologyModel::newtonian,
                 "shear behaviour: newtonian, or bingham = Eq. 21 (Herschel-Bulkley, regularised by eta0)")
         .real("dynamic_viscosity", &MaterialParams::dynamic_viscosity, "Pa s", Range::non_negative(), 1.0e-3,
               "viscosity of a newtonian material")
@@ -125,7 +130,9 @@ const SectionBinding<SphParams>& sph_binding() {
     b.real("dp", &SphParams::dp, "m", Range::positive(), std::nullopt, "particle spacing of the initial lattice")
         .real("h_over_dp", &SphParams::h_over_dp, "1", Range::closed(0.5, 4.0), 1.3,
               "smoothing length over dp; 1.3 gives about 74 neighbours in 3D (kernel support 2h)")
-        .choice("kernel", &SphParams::kernel, {"cubic_spline", "wendland_c2"}, std::string("wendland_c2"),
+        .choice("kernel", &SphParams::kernel,
+                {{"cubic_spline", KernelType::cubic_spline}, {"wendland_c2", KernelType::wendland_c2}},
+                KernelType::wendland_c2,
                 "kernel W of Eq. 1: cubic spline (Abaqus' default) or Wendland C2")
         .real("cfl", &SphParams::cfl, "1", Range::left_open(0.0, 1.0), 0.2,
               "acoustic step factor: dt <= cfl h / (c + |v|)")
@@ -137,14 +144,16 @@ const SectionBinding<SphParams>& sph_binding() {
               "alpha of Monaghan's artificial viscosity; 0 switches it off")
         .real("density_diffusion", &SphParams::density_diffusion, "1", Range::closed(0.0, 1.0), 0.0,
               "delta of the delta-SPH density diffusion (Molteni & Colagrossi 2009); 0 switches it off")
-        .choice("density_diffusion_form", &SphParams::density_diffusion_form, {"fourtakas", "molteni"},
-                std::string("fourtakas"),
+        .choice("density_diffusion_form", &SphParams::density_diffusion_form,
+                {{"fourtakas", DensityDiffusionForm::fourtakas}, {"molteni", DensityDiffusionForm::molteni}},
+                DensityDiffusionForm::fourtakas,
                 "fourtakas: diffuse only the departure from the hydrostatic density of the body force (Fourtakas "
                 "et al. 2019, one of DualSPHysics' density diffusion terms), so a column at rest stays at rest; "
                 "molteni: the plain term, which diffuses the hydrostatic gradient itself and makes a free-surface "
                 "column sink (use it when the body force is not balanced by pressure, e.g. a periodic channel)")
-        .choice("viscosity_integration", &SphParams::viscosity_integration, {"explicit", "implicit"},
-                std::string("explicit"),
+        .choice("viscosity_integration", &SphParams::viscosity_integration,
+                {{"explicit", ViscosityIntegration::explicit_kicks}, {"implicit", ViscosityIntegration::implicit_euler}},
+                ViscosityIntegration::explicit_kicks,
                 "explicit: the viscous term in the kicks, with the step bounded by viscous_factor h^2 rho / mu; "
                 "implicit: a backward-Euler viscous step after each step (BiCGSTAB), free of that bound, for "
                 "viscosities far above what the flow's time scale needs (Eq. 21 with eta0 >> k); not with a "
@@ -154,8 +163,9 @@ const SectionBinding<SphParams>& sph_binding() {
         .integer("implicit_max_iterations", &SphParams::implicit_max_iterations, "1", Range::at_least(1), 2000L,
                  "iterations allowed to the implicit viscous solve of one velocity component; more is an "
                  "instability (exit code 3)")
-        .choice("pair_viscosity", &SphParams::pair_viscosity, {"harmonic", "pair_shear_rate"},
-                std::string("harmonic"),
+        .choice("pair_viscosity", &SphParams::pair_viscosity,
+                {{"harmonic", PairViscosity::harmonic}, {"pair_shear_rate", PairViscosity::pair_shear_rate}},
+                PairViscosity::harmonic,
                 "viscosity of a particle pair in Morris' viscous term: harmonic: the harmonic mean of the two "
                 "particles' viscosities (the default); pair_shear_rate: the rheology evaluated at the pair's own shear "
                 "rate (the mean of the two velocity gradients, rescaled to the pair's velocity difference; "
@@ -267,7 +277,9 @@ const SectionBinding<SurfaceParams>& surface_binding() {
                                     "(Eq. 8) with Coulomb friction (Eq. 9); contact thickness = [sph] contact_thickness_ratio x dp",
                                     true);
     b.text("name", &SurfaceParams::name, std::string(), "a name for outputs: the series gets force_<name>_x/y/z [N]")
-        .choice("kind", &SurfaceParams::kind, {"file", "rectangle", "box"}, std::string("file"),
+        .choice("kind", &SurfaceParams::kind,
+                {{"file", SurfaceKind::file}, {"rectangle", SurfaceKind::rectangle}, {"box", SurfaceKind::box}},
+                SurfaceKind::file,
                 "file = a triangle mesh (STL or OBJ); rectangle = corner + edge1 + edge2, particles on the side of "
                 "edge1 x edge2; box = an axis-aligned solid box, particles outside")
         .path("file", &SurfaceParams::file, "STL (ASCII or binary) or OBJ file, outward normals; with kind = \"file\"")
@@ -296,7 +308,9 @@ const SectionBinding<StructureParams>& structure_binding() {
     SectionBinding<StructureParams> b("structure",
                                       "an FDEM structure: elastic rock blocks of 4-node tetrahedra bonded by cohesive "
                                       "interface elements (Section 3.2); needs a [cohesive] section");
-    b.choice("blocks", &StructureParams::blocks, {"voronoi", "box_grid", "gmsh"}, std::string("voronoi"),
+    b.choice("blocks", &StructureParams::blocks,
+             {{"voronoi", BlockGenerator::voronoi}, {"box_grid", BlockGenerator::box_grid}, {"gmsh", BlockGenerator::gmsh}},
+             BlockGenerator::voronoi,
              "how the blocks are made: voronoi = Voronoi cells of seeded random points in the box (CGAL), "
              "box_grid = cuboids of about block_size, gmsh = the physical volumes of mesh_file")
         .path("mesh_file", &StructureParams::mesh_file,
@@ -316,7 +330,8 @@ const SectionBinding<StructureParams>& structure_binding() {
               "Young's modulus of the rock")
         .real("poisson_ratio", &StructureParams::poisson_ratio, "1", Range::left_open(-1.0, 0.49),
               0.25, "Poisson's ratio of the rock")
-        .choice("fixed", &StructureParams::fixed, {"none", "base"}, std::string("base"),
+        .choice("fixed", &StructureParams::fixed, {{"none", StructureFixed::none}, {"base", StructureFixed::base}},
+                StructureFixed::base,
                 "which nodes are held: base = every node at the structure's lowest z")
         .vec3("gravity", &StructureParams::gravity, "m/s^2", Range::any(), Real3{0.0, 0.0, -9.81},
               "gravitational acceleration")
@@ -341,7 +356,8 @@ const SectionBinding<StructureParams>& structure_binding() {
                  "(impulse multiple time stepping, r-RESPA); faster when the blocks' step is much the smaller, but "
                  "the impulse scheme can resonate with the blocks' fastest modes and pump energy into them; false: "
                  "one step for both, the smaller")
-        .choice("fluid_boundary", &StructureParams::fluid_boundary, {"contact", "particles"}, std::string("contact"),
+        .choice("fluid_boundary", &StructureParams::fluid_boundary,
+                {{"contact", FluidBoundary::contact}, {"particles", FluidBoundary::particles}}, FluidBoundary::contact,
                 "with [sph]: how the flow feels the blocks. contact: the penalty contact of their faces alone (Eq. 8-9, "
                 "as the paper); particles: also boundary particles carried by the tetrahedra within a kernel support of "
                 "the faces (Adami et al. 2012 walls that move with the blocks), which give the fluid next to a face a "
@@ -365,8 +381,9 @@ const SectionBinding<CohesiveParams>& cohesive_binding() {
               "GIc, fracture energy in opening")
         .real("mode_II_energy", &CohesiveParams::mode_II_energy, "J/m^2", Range::positive(), std::nullopt,
               "GIIc = GIIIc, fracture energy in sliding")
-        .choice("criterion", &CohesiveParams::criterion, {"power_law", "benzeggagh_kenane"},
-                std::string("power_law"), "mixed-mode failure: power law (Eq. 27) or Benzeggagh-Kenane")
+        .choice("criterion", &CohesiveParams::criterion,
+                {{"power_law", MixedModeCriterion::power_law}, {"benzeggagh_kenane", MixedModeCriterion::benzeggagh_kenane}},
+                MixedModeCriterion::power_law, "mixed-mode failure: power law (Eq. 27) or Benzeggagh-Kenane")
         .real("exponent", &CohesiveParams::exponent, "1", Range::closed(0.5, 10.0), 2.0,
               "alpha of the power law (2 in the paper) or eta of Benzeggagh-Kenane");
     return b;

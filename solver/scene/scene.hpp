@@ -10,10 +10,19 @@
 
 #include <nlohmann/json.hpp>
 
+#include "fdem/cohesive_law.hpp"
 #include "scene/parameter.hpp"
 #include "sph/flow_params.hpp"
 
 namespace sphfdem {
+
+// The scene's choices, as the reader decides them once (scene.cpp names them).
+enum class BarFixedEnd { left, right, both, none };
+enum class BarInitialDisplacement { random, first_mode, file };
+enum class BlockGenerator { voronoi, box_grid, gmsh };
+enum class StructureFixed { none, base };
+enum class FluidBoundary { contact, particles };
+enum class SurfaceKind { file, rectangle, box };
 
 struct RunParams {
   std::string name;
@@ -45,8 +54,8 @@ struct BarParams {
   double density = 0.0;
   double youngs_modulus = 0.0;
   long elements = 0;
-  std::string fixed_end;
-  std::string initial_displacement;
+  BarFixedEnd fixed_end = BarFixedEnd::left;
+  BarInitialDisplacement initial_displacement = BarInitialDisplacement::random;
   double amplitude = 0.0;
   long seed = 0;
   std::string initial_file;
@@ -54,7 +63,7 @@ struct BarParams {
 
 // [structure]: an FDEM structure of rock blocks (Section 3.2 of the paper).
 struct StructureParams {
-  std::string blocks;          // "voronoi", "box_grid" or "gmsh"
+  BlockGenerator blocks = BlockGenerator::voronoi;
   std::string mesh_file;       // Gmsh mesh, with blocks = "gmsh"
   Real3 min{}, max{};          // the box the blocks fill [m]
   double block_size = 0.0;     // target block size [m]
@@ -63,7 +72,7 @@ struct StructureParams {
   double density = 0.0;
   double youngs_modulus = 0.0;
   double poisson_ratio = 0.0;
-  std::string fixed;           // "none" or "base" (nodes on the box's lowest face)
+  StructureFixed fixed = StructureFixed::base;  // base: nodes on the box's lowest face
   Real3 gravity{};
   bool contact = true;
   double contact_stiffness = 0.0;
@@ -73,7 +82,7 @@ struct StructureParams {
   double fluid_contact_stiffness = 0.0; // k_p [N/m]; 0: as the rigid surfaces
   double fluid_contact_damping = 0.0;   // normal dashpot ratio zeta [1]
   bool fluid_subcycling = false;        // blocks by substeps within the flow's step
-  std::string fluid_boundary = "contact"; // "contact" (faces only) or "particles" (also carried walls)
+  FluidBoundary fluid_boundary = FluidBoundary::contact; // faces only, or also carried wall particles
 };
 
 // [cohesive]: the interfaces between blocks (Eq. 22-27).
@@ -83,14 +92,14 @@ struct CohesiveParams {
   double shear_strength = 0.0;
   double mode_I_energy = 0.0;
   double mode_II_energy = 0.0;
-  std::string criterion;
+  MixedModeCriterion criterion = MixedModeCriterion::power_law;
   double exponent = 2.0;
 };
 
 // [[surface]]: a rigid surface the SPH particles contact (Eq. 8-9).
 struct SurfaceParams {
   std::string name;
-  std::string kind;            // "file", "rectangle" or "box"
+  SurfaceKind kind = SurfaceKind::file;
   std::string file;            // STL or OBJ, with kind = "file"
   double scale = 1.0;          // coordinates in the file times this give metres
   Real3 corner{}, edge1{}, edge2{};  // rectangle: corner and two edges; normal edge1 x edge2

@@ -292,7 +292,7 @@ void check_sph(const Scene& s) {
   check_sound_speed(s);
   SPHFDEM_REQUIRE(input, !s.fluid_boxes.empty() || !s.inflows.empty(),
                   s.where("sph") << "[sph] needs at least one [[fluid_box]] or [[inflow]]");
-  if (sph.viscosity_integration == "implicit") {
+  if (sph.viscosity_integration == ViscosityIntegration::implicit_euler) {
     // The implicit step's viscous forces on wall particles are not in the walls' reactions yet
     // (a structure's, or a report_force box's): refuse rather than report forces without them.
     // Surfaces are fine: their forces are the contact's, and the step's work is tallied.
@@ -329,11 +329,11 @@ void check_sph(const Scene& s) {
                                               << "(cosine " << dot << ")");
   }
   const MaterialParams& m = *s.material;
-  if (m.eos == "us_up") {
+  if (m.eos == EosModel::us_up) {
     SPHFDEM_REQUIRE(input, s.lines.count("material.us_up_slope"),
                     s.where("material") << "[material] eos = \"us_up\" needs us_up_slope (s of Us = c0 + s Up, 1)");
   }
-  if (m.rheology == "bingham") {
+  if (m.rheology == RheologyModel::bingham) {
     SPHFDEM_REQUIRE(input, m.eta0 > 0.0,
                     s.where("material") << "[material] rheology = \"bingham\" needs eta0 > 0 [Pa s] (Eq. 21)");
     SPHFDEM_REQUIRE(input, m.consistency > 0.0,
@@ -409,19 +409,21 @@ void check_combinations(const Scene& s, SceneUse use) {
                     s.where("structure") << "[structure] needs a [cohesive] section: the law of the interfaces "
                                             "between its blocks");
     const auto& st = *s.structure;
-    if (st.blocks == "gmsh") {
+    if (st.blocks == BlockGenerator::gmsh) {
       SPHFDEM_REQUIRE(input, !st.mesh_file.empty(),
                       s.where("structure.blocks") << "[structure] blocks = \"gmsh\" needs mesh_file, a Gmsh mesh "
                                                      "(MSH 4.1 ASCII) whose physical volumes are the blocks");
     } else {
       SPHFDEM_REQUIRE(input, st.mesh_file.empty(),
-                      s.where("structure.mesh_file") << "[structure] mesh_file is given but blocks = \"" << st.blocks
+                      s.where("structure.mesh_file") << "[structure] mesh_file is given but blocks = \""
+                                                     << (st.blocks == BlockGenerator::voronoi ? "voronoi" : "box_grid")
                                                      << "\"; set blocks = \"gmsh\" or remove mesh_file");
       SPHFDEM_REQUIRE(input, st.block_size > 0.0,
-                      s.where("structure") << "[structure] blocks = \"" << st.blocks
+                      s.where("structure") << "[structure] blocks = \""
+                                           << (st.blocks == BlockGenerator::voronoi ? "voronoi" : "box_grid")
                                            << "\" needs block_size > 0 [m] and the box min, max [m]");
     }
-    for (int d = 0; d < 3 && st.blocks != "gmsh"; ++d) {
+    for (int d = 0; d < 3 && st.blocks != BlockGenerator::gmsh; ++d) {
       SPHFDEM_REQUIRE(input, st.max[d] - st.min[d] >= st.block_size * (1.0 - 1e-9),
                       s.where("structure.max") << "[structure] max - min along " << "xyz"[d] << " is "
                                                << st.max[d] - st.min[d] << " m, less than block_size = "
@@ -431,15 +433,14 @@ void check_combinations(const Scene& s, SceneUse use) {
   if (s.cohesive) {
     CohesiveProperties p{s.cohesive->stiffness,     s.cohesive->normal_strength, s.cohesive->shear_strength,
                          s.cohesive->mode_I_energy, s.cohesive->mode_II_energy,
-                         s.cohesive->criterion == "power_law" ? MixedModeCriterion::power_law
-                                                              : MixedModeCriterion::benzeggagh_kenane,
+                         s.cohesive->criterion,
                          s.cohesive->exponent};
     validate(p, s.where("cohesive.stiffness") + "[cohesive] ");
   }
   if (s.sph) check_sph(s);
   check_unique_names(s);
   if (s.material && s.material->friction_angle > 0.0) {
-    SPHFDEM_REQUIRE(input, s.material->rheology == "bingham",
+    SPHFDEM_REQUIRE(input, s.material->rheology == RheologyModel::bingham,
                     s.where("material.friction_angle") << "[material] friction_angle = " << s.material->friction_angle
                                                        << " deg needs rheology = \"bingham\" (it makes the yield "
                                                           "stress grow with pressure)");
@@ -458,10 +459,10 @@ void check_combinations(const Scene& s, SceneUse use) {
   for (std::size_t i = 0; i < s.surfaces.size(); ++i) {
     const SurfaceParams& f = s.surfaces[i];
     const std::string at = "surface." + std::to_string(i);
-    if (f.kind == "file") {
+    if (f.kind == SurfaceKind::file) {
       SPHFDEM_REQUIRE(input, !f.file.empty(),
                       s.where(at) << "[[surface]] #" << i + 1 << " kind = \"file\" needs file, an STL or OBJ mesh");
-    } else if (f.kind == "rectangle") {
+    } else if (f.kind == SurfaceKind::rectangle) {
       const Vec3 e1(f.edge1[0], f.edge1[1], f.edge1[2]), e2(f.edge2[0], f.edge2[1], f.edge2[2]);
       SPHFDEM_REQUIRE(input, e1.cross(e2).norm() > 0.0,
                       s.where(at) << "[[surface]] #" << i + 1 << " rectangle needs two non-parallel, non-zero edges "
@@ -481,7 +482,7 @@ void check_combinations(const Scene& s, SceneUse use) {
                         << "[run] allow_unstable_dt = true needs a fixed step: set [run] dt > 0 [s]");
   }
   if (s.bar) {
-    const bool wants_file = s.bar->initial_displacement == "file";
+    const bool wants_file = s.bar->initial_displacement == BarInitialDisplacement::file;
     const bool has_file = !s.bar->initial_file.empty();
     SPHFDEM_REQUIRE(input, !wants_file || has_file,
                     s.where("bar.initial_displacement")
@@ -489,9 +490,9 @@ void check_combinations(const Scene& s, SceneUse use) {
                            "displacement [m] per node");
     SPHFDEM_REQUIRE(input, wants_file || !has_file,
                     s.where("bar.initial_file") << "[bar] initial_file is given but initial_displacement = \""
-                                                << s.bar->initial_displacement
+                                                << (s.bar->initial_displacement == BarInitialDisplacement::random ? "random" : "first_mode")
                                                 << "\"; set initial_displacement = \"file\" or remove initial_file");
-    SPHFDEM_REQUIRE(input, !(s.bar->fixed_end == "both" && s.bar->elements < 2),
+    SPHFDEM_REQUIRE(input, !(s.bar->fixed_end == BarFixedEnd::both && s.bar->elements < 2),
                     s.where("bar.elements") << "[bar] elements = " << s.bar->elements
                                             << " with fixed_end = \"both\" leaves no free node; allowed: >= 2");
   }

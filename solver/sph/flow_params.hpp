@@ -6,18 +6,26 @@
 #include <string>
 
 #include "core/types.hpp"
+#include "sph/kernel.hpp"
 
 namespace sphfdem {
 
+// The scene's choices, as the reader decides them once (scene/scene.cpp names them).
+enum class EosModel { us_up, tait };
+enum class RheologyModel { newtonian, bingham };
+enum class DensityDiffusionForm { fourtakas, molteni };
+enum class ViscosityIntegration { explicit_kicks, implicit_euler };
+enum class PairViscosity { harmonic, pair_shear_rate };
+
 struct MaterialParams {
-  std::string eos;
+  EosModel eos = EosModel::us_up;
   double reference_density = 0.0;
   double sound_speed = 0.0;
   double us_up_slope = 0.0;
   double gruneisen_gamma0 = 0.0;
   double tait_gamma = 7.0;
   double background_pressure = 0.0;
-  std::string rheology;
+  RheologyModel rheology = RheologyModel::newtonian;
   double dynamic_viscosity = 0.0;
   double yield_stress = 0.0;
   double eta0 = 0.0;
@@ -29,13 +37,13 @@ struct MaterialParams {
 struct SphParams {
   double dp = 0.0;
   double h_over_dp = 0.0;
-  std::string kernel;
+  KernelType kernel = KernelType::wendland_c2;
   double cfl = 0.0;
   double force_factor = 0.0;
   double viscous_factor = 0.0;
   double artificial_viscosity = 0.0;
   double density_diffusion = 0.0;
-  std::string density_diffusion_form = "fourtakas";  // or "molteni"
+  DensityDiffusionForm density_diffusion_form = DensityDiffusionForm::fourtakas;
   Real3 body_acceleration{};
   long reorder_interval = 0;
   double density_min_ratio = 0.0;
@@ -44,10 +52,10 @@ struct SphParams {
   double contact_thickness_ratio = 0.5;
   bool hydrostatic_start = false;
   bool wall_tension = false;  // walls may take pressures below the background
-  std::string viscosity_integration = "explicit";  // or "implicit" (sph/implicit_viscosity.hpp)
+  ViscosityIntegration viscosity_integration = ViscosityIntegration::explicit_kicks;  // sph/implicit_viscosity.hpp
   double implicit_tolerance = 1e-10;                // relative residual of the implicit solve [1]
   long implicit_max_iterations = 2000;
-  std::string pair_viscosity = "harmonic";  // or "pair_shear_rate" (see sph_system.cpp, step 5)
+  PairViscosity pair_viscosity = PairViscosity::harmonic;  // see sph/pair_shear_rate.hpp
 };
 
 struct DomainParams {

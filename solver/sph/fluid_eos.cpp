@@ -8,7 +8,7 @@ namespace sphfdem {
 
 namespace {
 std::variant<TaitEos, UsUpEos> make(const MaterialParams& m) {
-  if (m.eos == "tait") return TaitEos({m.reference_density, m.sound_speed, m.tait_gamma, m.background_pressure});
+  if (m.eos == EosModel::tait) return TaitEos({m.reference_density, m.sound_speed, m.tait_gamma, m.background_pressure});
   return UsUpEos({m.reference_density, m.sound_speed, m.us_up_slope, m.gruneisen_gamma0});
 }
 }  // namespace

@@ -11,8 +11,6 @@ namespace sphfdem {
 
 enum class KernelType { cubic_spline, wendland_c2 };
 
-KernelType kernel_from_name(const std::string& name);
-
 struct CubicSplineKernel {
   double h, inv_h, sigma;
   explicit CubicSplineKernel(double h_) : h(h_), inv_h(1.0 / h_), sigma(1.0 / (std::numbers::pi * h_ * h_ * h_)) {}

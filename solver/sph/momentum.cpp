@@ -12,7 +12,7 @@ namespace sphfdem {
 
 template <class K>
 MomentumResult momentum(ParticleArrays& P, const NeighbourGrid& grid_, const K& kernel, const RateTerms& terms,
-                        const Rheology& rheology_, const ViscousVelocity& viscous_velocity, RateWork& work) {
+                        const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work) {
   const long nf = static_cast<long>(P.fluid);
   const double* x = P.x.data();
   const double* y = P.y.data();
@@ -124,28 +124,17 @@ MomentumResult momentum(ParticleArrays& P, const NeighbourGrid& grid_, const K& 
         } else {
           weight = 0.5 * (li + (wall ? li : P.laplacian_scale[j])) * r2;
         }
-        // Twice the pair's viscosity. A wall takes i's. Otherwise:
-        //  - harmonic: the harmonic mean, not the arithmetic one. The stress is continuous
-        //    between i and j, so the velocity jump across the pair is the stress times the mean
-        //    of 1/mu (resistances in series). Where Eq. 21's viscosity falls from eta0 to a few k
-        //    within one dp, at a yield surface with eta0 = 1000 k, the arithmetic mean let the
-        //    plug's viscosity stiffen its yielded neighbours: the plug ran 20 % slow. Equal
-        //    viscosities (a Newtonian fluid) take the plain sum, bit for bit.
-        //  - pair_shear_rate: Eq. 21 at the pair's own shear rate (sph/pair_shear_rate.hpp).
-        const double mui = P.mu[i];
+        // Twice the pair's viscosity, the material's pair term (sph/viscoplastic_flow.hpp). A
+        // wall takes i's.
         double mu2;
         if (wall) {
-          mu2 = mui + mui;
+          mu2 = P.mu[i] + P.mu[i];
         } else if (pair_rate) {
           const double rate = pair_shear_rate(grad_v + 9 * i, grad_v + 9 * static_cast<long>(j), dx, dy, dz, r2,
                                               gvx[i] - gvx[j], gvy[i] - gvy[j], gvz[i] - gvz[j]);
-          const double pressure = 0.5 * (P.p[i] + P.p[j]);
-          const double mu = rheology_.viscosity(rate, pressure);
-          if (!implicit) pair_mu_max = std::max(pair_mu_max, std::max(mu, rheology_.tangent_viscosity(rate, pressure)));
-          mu2 = mu + mu;
+          mu2 = material.pair_viscosity2_at_rate(rate, 0.5 * (P.p[i] + P.p[j]), implicit ? nullptr : &pair_mu_max);
         } else {
-          const double muj = P.mu[j];
-          mu2 = mui == muj ? mui + muj : 4.0 * mui * muj / (mui + muj);
+          mu2 = material.pair_viscosity2(P.mu[i], P.mu[j]);
         }
         const double vf = weight * mj * mu2 * f / (rhoi * rhoj * (r2 + eta2));
         if (implicit) {
@@ -178,8 +167,8 @@ MomentumResult momentum(ParticleArrays& P, const NeighbourGrid& grid_, const K& 
 }
 
 template MomentumResult momentum(ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&, const RateTerms&,
-                                 const Rheology&, const ViscousVelocity&, RateWork&);
+                                 const ViscoplasticFlow&, const ViscousVelocity&, RateWork&);
 template MomentumResult momentum(ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&, const RateTerms&,
-                                 const Rheology&, const ViscousVelocity&, RateWork&);
+                                 const ViscoplasticFlow&, const ViscousVelocity&, RateWork&);
 
 }  // namespace sphfdem

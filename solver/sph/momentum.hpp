@@ -13,7 +13,7 @@
 #include "sph/neighbour_grid.hpp"
 #include "sph/particle_arrays.hpp"
 #include "sph/rate_terms.hpp"
-#include "sph/rheology.hpp"
+#include "sph/viscoplastic_flow.hpp"
 
 namespace sphfdem {
 
@@ -27,6 +27,6 @@ struct MomentumResult {
 // work.prho2 must hold every particle's (sph/particle_eos.hpp).
 template <class K>
 MomentumResult momentum(ParticleArrays& P, const NeighbourGrid& grid, const K& kernel, const RateTerms& terms,
-                        const Rheology& rheology, const ViscousVelocity& viscous_velocity, RateWork& work);
+                        const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work);
 
 }  // namespace sphfdem

@@ -37,17 +37,17 @@ const std::vector<ParticleField>& particle_fields() {
 }
 
 void ParticleArrays::resize(std::size_t n) {
-  for (const auto& f : particle_fields()) (this->*f.member).assign(n, 0.0);
+  for_each_array([n](std::vector<double>& v, double) { v.assign(n, 0.0); });
   id.assign(n, 0);
 }
 
 void ParticleArrays::reserve(std::size_t n) {
-  for (const auto& f : particle_fields()) (this->*f.member).reserve(n);
+  for_each_array([n](std::vector<double>& v, double) { v.reserve(n); });
   id.reserve(n);
 }
 
 void ParticleArrays::add_wall(const Vec3& r, double density, double m, std::int64_t new_id) {
-  for (const auto& f : particle_fields()) (this->*f.member).push_back(f.added_wall);
+  for_each_array([](std::vector<double>& v, double added) { v.push_back(added); });
   const std::size_t w = size();
   x[w] = r.x(), y[w] = r.y(), z[w] = r.z();
   rho[w] = density, mass[w] = m;
@@ -59,12 +59,11 @@ void ParticleArrays::add_fluid(const std::array<double, 6>& s, double density, d
                                double guided) {
   const std::size_t at = fluid;
   // Every field grows by one; the first wall particle moves to the end to make room at `at`.
-  for (const auto& f : particle_fields()) {
-    std::vector<double>& v = this->*f.member;
+  for_each_array([&](std::vector<double>& v, double added) {
     v.push_back(0.0);
     if (wall > 0) v.back() = v[at];
-    v[at] = f.added_wall;  // 0, or 1 for the renormalisations (no correction yet)
-  }
+    v[at] = added;  // 0, or 1 for the renormalisations (no correction yet)
+  });
   x[at] = s[0], y[at] = s[1], z[at] = s[2];
   vx[at] = s[3], vy[at] = s[4], vz[at] = s[5];
   wx[at] = s[3], wy[at] = s[4], wz[at] = s[5];  // the release velocity, kept while guided
@@ -80,11 +79,10 @@ void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vecto
                              std::vector<std::int64_t>& scratch_id) {
   const std::size_t n = size();
   scratch.resize(n);
-  for (const auto& f : particle_fields()) {
-    std::vector<double>& v = this->*f.member;
+  for_each_array([&](std::vector<double>& v, double) {
     for (std::size_t i = 0; i < n; ++i) scratch[i] = v[order[i]];
     v.swap(scratch);
-  }
+  });
   scratch_id.resize(n);
   for (std::size_t i = 0; i < n; ++i) scratch_id[i] = id[order[i]];
   id.swap(scratch_id);
@@ -104,17 +102,22 @@ std::size_t ParticleArrays::remove_fluid(const std::vector<char>& gone) {
     to[i] = kept++;
   }
   const std::size_t removed = n - kept;
-  for (const auto& f : particle_fields()) {
-    std::vector<double>& v = this->*f.member;
+  for_each_array([&](std::vector<double>& v, double) {
     for (std::size_t i = 0; i < n; ++i)
       if (to[i] < n) v[to[i]] = v[i];  // to[i] <= i: a forward copy is safe
     v.resize(kept);
-  }
+  });
   for (std::size_t i = 0; i < n; ++i)
     if (to[i] < n) id[to[i]] = id[i];
   id.resize(kept);
   fluid -= removed;
   return removed;
+}
+
+std::size_t ParticleArrays::add_material_field(const MaterialFieldSpec& spec) {
+  material.push_back({spec, std::vector<double>(size(), spec.initial)});
+  material.back().values.reserve(x.capacity());
+  return material.size() - 1;
 }
 
 }  // namespace sphfdem

@@ -8,11 +8,26 @@
 // hash all walk that list, so a field is added in one place.
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "core/types.hpp"
 
 namespace sphfdem {
+
+// A per-particle field a flow material owns (sph/flow_material.hpp): declared at set-up, then
+// carried with every common field.
+struct MaterialFieldSpec {
+  std::string name;  // in snapshots, e.g. "stress_xx"
+  std::string unit;
+  unsigned use = 0;  // ParticleFieldUse flags
+  double initial = 0.0;  // the value of a particle added later (fluid or wall)
+};
+
+struct MaterialField {
+  MaterialFieldSpec spec;
+  std::vector<double> values;
+};
 
 struct ParticleArrays {
   std::size_t fluid = 0, wall = 0;
@@ -30,6 +45,7 @@ struct ParticleArrays {
   std::vector<double> gradient_scale;   // renormalisation of pressure gradient and divergence [1]
   std::vector<std::int64_t> id;         // stable identity, kept through reordering
   std::vector<double> guided_until;     // fluid released by an inflow: kinematic until then [s]
+  std::vector<MaterialField> material;  // the flow material's own fields, in declaration order
   std::size_t size() const { return fluid + wall; }
   void resize(std::size_t n);
   // Applies a permutation within the fluid block and within the wall block.
@@ -44,6 +60,11 @@ struct ParticleArrays {
   // Removes the fluid particles i with gone[i] != 0 (gone has one entry per fluid particle);
   // the others keep their order, and the walls follow them. Returns how many were removed.
   std::size_t remove_fluid(const std::vector<char>& gone);
+  // Adds a material field, sized like the others and filled with spec.initial; returns its index.
+  std::size_t add_material_field(const MaterialFieldSpec& spec);
+  // Calls f(values, value for a new particle) for every per-particle array but id: the common
+  // fields of particle_fields(), then the material's.
+  template <class F> void for_each_array(F&& f);
 };
 
 // Where a field goes.
@@ -66,5 +87,10 @@ struct ParticleField {
 // Every per-particle array of ParticleArrays but id (an integer). The hash's fields are x, y,
 // z, vx, vy, vz, rho, in this order.
 const std::vector<ParticleField>& particle_fields();
+
+template <class F> void ParticleArrays::for_each_array(F&& f) {
+  for (const auto& field : particle_fields()) f(this->*field.member, field.added_wall);
+  for (auto& m : material) f(m.values, m.spec.initial);
+}
 
 }  // namespace sphfdem

@@ -8,7 +8,7 @@
 namespace sphfdem {
 
 Rheology::Rheology(const MaterialParams& m)
-    : bingham_(m.rheology == "bingham"),
+    : bingham_(m.rheology == RheologyModel::bingham),
       mu_(m.dynamic_viscosity),
       tau0_(m.yield_stress),
       eta0_(m.eta0),

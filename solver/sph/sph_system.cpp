@@ -1,6 +1,7 @@
 #include "sph/sph_system.hpp"
 
 #include "sph/momentum.hpp"
+#include "sph/viscoplastic_flow.hpp"
 #include "sph/particle_eos.hpp"
 #include "sph/velocity_gradient.hpp"
 #include "sph/wall_extrapolation.hpp"
@@ -18,18 +19,18 @@ SphSystem::SphSystem(SphSetup setup)
     : params_(setup.sph),
       material_(setup.material),
       domain_(setup.domain),
-      eos_(setup.material),
-      rheology_(setup.material),
-      kernel_type_(kernel_from_name(setup.sph.kernel)),
+      flow_(make_flow_material(setup.material)),
+      kernel_type_(setup.sph.kernel),
       h_(setup.sph.h_over_dp * setup.sph.dp),
-      energy_(eos_.depends_on_energy()),
+      energy_(flow_->eos().depends_on_energy()),
       body_(setup.sph.body_acceleration),
       grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp),
       fluid_grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp) {
-  implicit_ = params_.viscosity_integration == "implicit";
+  implicit_ = params_.viscosity_integration == ViscosityIntegration::implicit_euler;
   // A Newtonian viscosity is the same for every pair: only Eq. 21 needs the pair's shear rate.
-  pair_rate_ = params_.pair_viscosity == "pair_shear_rate" && rheology_.is_bingham();
+  pair_rate_ = params_.pair_viscosity == PairViscosity::pair_shear_rate && material_.rheology == RheologyModel::bingham;
   p_ = std::move(setup.particles);
+  flow_->declare_state(p_);
   groups_ = std::move(setup.wall_groups);
   next_id_ = static_cast<std::int64_t>(p_.size());
   inflows_ = std::move(setup.inflows);
@@ -45,7 +46,7 @@ double default_contact_stiffness(const FluidEos& eos, double dp) {
   return 100.0 * eos.reference_density() * c0 * c0 * dp;
 }
 
-double SphSystem::default_contact_stiffness() const { return sphfdem::default_contact_stiffness(eos_, params_.dp); }
+double SphSystem::default_contact_stiffness() const { return sphfdem::default_contact_stiffness(eos(), params_.dp); }
 
 void SphSystem::attach_structure(const std::string& name, std::vector<std::array<int, 3>> faces,
                                  std::size_t nodes, double friction, double stiffness, double damping) {
@@ -63,7 +64,7 @@ void SphSystem::attach_structure(const std::string& name, std::vector<std::array
 
 void SphSystem::add_carried_walls(const std::string& name, const std::vector<Vec3>& positions) {
   SPHFDEM_REQUIRE(internal, carried_end_ == carried_begin_, "add_carried_walls: one structure only");
-  const double rho0 = eos_.reference_density(), dp = params_.dp;
+  const double rho0 = eos().reference_density(), dp = params_.dp;
   p_.reserve(p_.x.capacity() + positions.size());
   carried_begin_ = next_id_;
   for (const Vec3& r : positions) p_.add_wall(r, rho0, rho0 * dp * dp * dp, next_id_++);
@@ -104,7 +105,7 @@ SphEnergy SphSystem::energy(bool states) const {
     for (std::size_t i = 0; i < nf; ++i) {
       ke[i] = 0.5 * P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]);
       pe[i] = -P.mass[i] * (body_[0] * P.x[i] + body_[1] * P.y[i] + body_[2] * P.z[i]);
-      u[i] = P.mass[i] * eos_.stored_energy(P.rho[i], P.e[i]);
+      u[i] = P.mass[i] * eos().stored_energy(P.rho[i], P.e[i]);
     }
     E.kinetic = pairwise_sum(ke);
     E.potential = pairwise_sum(pe);
@@ -123,7 +124,7 @@ SphEnergy SphSystem::energy(bool states) const {
 
 std::size_t SphSystem::emit(double t) {
   std::size_t added = 0;
-  const double rho0 = eos_.reference_density(), m = rho0 * params_.dp * params_.dp * params_.dp;
+  const double rho0 = eos().reference_density(), m = rho0 * params_.dp * params_.dp * params_.dp;
   for (std::size_t k = 0; k < inflows_.size(); ++k) {
     const std::size_t due = inflows_[k].due(t);
     // A released particle is guided (moves at the release velocity) until it has travelled one
@@ -155,8 +156,15 @@ double SphSystem::released_volume() const {
 }
 
 void SphSystem::compute_rates() {
-  if (kernel_type_ == KernelType::cubic_spline) rates(CubicSplineKernel(h_));
-  else rates(WendlandC2Kernel(h_));
+  // The one dispatch on the material and the kernel: the passes below are compiled for each.
+  switch (flow_->model()) {
+    case FlowModel::viscoplastic: {
+      const auto& material = static_cast<const ViscoplasticFlow&>(*flow_);
+      if (kernel_type_ == KernelType::cubic_spline) rates(CubicSplineKernel(h_), material);
+      else rates(WendlandC2Kernel(h_), material);
+      break;
+    }
+  }
   if (contact_) {
     ParticleArrays& P = p_;
     contact_->normal_forces(P.fluid, P.x.data(), P.y.data(), P.z.data(), P.vx.data(), P.vy.data(), P.vz.data(),
@@ -169,14 +177,14 @@ RateTerms SphSystem::rate_terms() const {
   t.h = h_;
   t.eta2 = 0.01 * h_ * h_;
   t.alpha = params_.artificial_viscosity;
-  t.delta_term = params_.density_diffusion * h_ * eos_.reference_sound_speed();
+  t.delta_term = params_.density_diffusion * h_ * eos().reference_sound_speed();
   // Fourtakas et al. 2019 (Comput. Fluids 190:346): the diffusion acts on rho_j - rho_i less its
   // hydrostatic part, linearised: rho0 g.(x_j - x_i) / c0^2 = -k_h g.x_ij.
-  t.k_h = params_.density_diffusion_form == "fourtakas"
-              ? eos_.reference_density() / (eos_.reference_sound_speed() * eos_.reference_sound_speed())
+  t.k_h = params_.density_diffusion_form == DensityDiffusionForm::fourtakas
+              ? eos().reference_density() / (eos().reference_sound_speed() * eos().reference_sound_speed())
               : 0.0;
   t.g = body_;
-  t.rho0 = eos_.reference_density();
+  t.rho0 = eos().reference_density();
   t.background_pressure = material_.background_pressure;
   t.wall_tension = params_.wall_tension;
   t.correct = params_.kernel_correction;
@@ -197,11 +205,11 @@ RateTerms SphSystem::rate_terms() const {
 // The rates in the order of their dependencies: pressures, neighbours, walls, the velocity
 // gradient and continuity, momentum, the walls' reactions.
 template <class K>
-void SphSystem::rates(const K& kernel) {
+void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   ParticleArrays& P = p_;
   const RateTerms terms = rate_terms();
   // 1. Fluid pressures from the EOS.
-  fluid_pressures(P, eos_);
+  fluid_pressures(P, eos());
   // 2. Neighbour grid over every particle, and over the fluid for the walls' sums.
   grid_.build(P.x.data(), P.y.data(), P.z.data(), P.size(), P.fluid);
   if (P.wall > 0) fluid_grid_.build(P.x.data(), P.y.data(), P.z.data(), P.fluid);
@@ -218,17 +226,17 @@ void SphSystem::rates(const K& kernel) {
     }
   }
   const MirroredVelocity mirrored{start_v_[0].data(), start_v_[1].data(), start_v_[2].data()};
-  extrapolate_walls(P, grid_, fluid_grid_, kernel, terms, eos_, start ? &mirrored : nullptr);
+  extrapolate_walls(P, grid_, fluid_grid_, kernel, terms, eos(), start ? &mirrored : nullptr);
   const ViscousVelocity viscous_velocity = start ? ViscousVelocity{start_v_[0].data(), start_v_[1].data(), start_v_[2].data()}
                                                  : ViscousVelocity{P.vx.data(), P.vy.data(), P.vz.data()};
   if (terms.budget) {
     for (auto* v : {&work_.power_visc, &work_.power_av, &work_.power_delta, &work_.power_wall}) v->assign(P.fluid, 0.0);
   }
   // 4. Fluid: continuity, the velocity gradient and its correction, shear rate and viscosity.
-  long long pairs = velocity_gradient_and_continuity(P, grid_, kernel, terms, rheology_, viscous_velocity, work_);
+  long long pairs = velocity_gradient_and_continuity(P, grid_, kernel, terms, material, viscous_velocity, work_);
   // 5. Fluid: momentum and, for an energy-dependent EOS, internal energy.
-  sound_speeds_and_pressure_terms(P, eos_, work_.sound, work_.prho2);
-  const MomentumResult m = momentum(P, grid_, kernel, terms, rheology_, viscous_velocity, work_);
+  sound_speeds_and_pressure_terms(P, eos(), work_.sound, work_.prho2);
+  const MomentumResult m = momentum(P, grid_, kernel, terms, material, viscous_velocity, work_);
   pairs += m.pairs;
   pairs_ += pairs;
   // 6. The flow's force on the walls that report it.
@@ -248,9 +256,9 @@ double SphSystem::stable_step() const {
 #pragma omp parallel for schedule(static) reduction(max : signal, accel) reduction(min : rho_min)
   for (long i = 0; i < nf; ++i) {
     const double v = std::sqrt(P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]);
-    double c = eos_.reference_sound_speed();
+    double c = eos().reference_sound_speed();
     try {
-      if (eos_.admissible(P.rho[i])) c = eos_.sound_speed(P.rho[i], P.e[i]);
+      if (eos().admissible(P.rho[i])) c = eos().sound_speed(P.rho[i], P.e[i]);
     } catch (const Error&) {
     }
     signal = std::max(signal, c + v);
@@ -259,13 +267,13 @@ double SphSystem::stable_step() const {
   }
   // Released particles arrive at the inflow speed into a fluid with sound speed c0: bound the
   // step by that even while no particle has been released yet.
-  for (const auto& f : inflows_) signal = std::max(signal, eos_.reference_sound_speed() + f.params().speed);
+  for (const auto& f : inflows_) signal = std::max(signal, eos().reference_sound_speed() + f.params().speed);
   double dt = params_.cfl * h_ / signal;
   if (accel > 0.0) dt = std::min(dt, params_.force_factor * std::sqrt(h_ / accel));
-  if (max_mu_ > 0.0 && !implicit_) dt = std::min(dt, params_.viscous_factor * h_ * h_ * rho_min / max_mu_);
+  dt = std::min(dt, flow_->stable_step({h_, rho_min, max_mu_, params_.viscous_factor, implicit_}));
   if (contact_) {
     // A particle on a contact spring: half its critical step 2 sqrt(m / k_p).
-    const double m = eos_.reference_density() * params_.dp * params_.dp * params_.dp;
+    const double m = eos().reference_density() * params_.dp * params_.dp * params_.dp;
     dt = std::min(dt, 1.0 / std::sqrt(contact_->max_stiffness_over(m)));
   }
   return dt;
@@ -469,13 +477,13 @@ void SphSystem::reorder() {
 
 std::size_t SphSystem::first_bad_particle() const {
   const ParticleArrays& P = p_;
-  const double lo = params_.density_min_ratio * eos_.reference_density();
-  const double hi = params_.density_max_ratio * eos_.reference_density();
+  const double lo = params_.density_min_ratio * eos().reference_density();
+  const double hi = params_.density_max_ratio * eos().reference_density();
   for (std::size_t i = 0; i < P.fluid; ++i) {
     const bool finite = std::isfinite(P.x[i]) && std::isfinite(P.y[i]) && std::isfinite(P.z[i]) &&
                         std::isfinite(P.vx[i]) && std::isfinite(P.vy[i]) && std::isfinite(P.vz[i]) &&
                         std::isfinite(P.rho[i]) && std::isfinite(P.p[i]);
-    if (!finite || P.rho[i] < lo || P.rho[i] > hi || !eos_.admissible(P.rho[i])) return i;
+    if (!finite || P.rho[i] < lo || P.rho[i] > hi || !eos().admissible(P.rho[i])) return i;
   }
   return P.size();
 }
@@ -487,8 +495,8 @@ std::string SphSystem::describe(std::size_t i) const {
                 "particle %lld at (%.6g, %.6g, %.6g) m: velocity (%.6g, %.6g, %.6g) m/s, density %.6g kg/m^3 "
                 "(allowed %.6g to %.6g by [sph] density_min_ratio/density_max_ratio), pressure %.6g Pa",
                 static_cast<long long>(P.id[i]), P.x[i], P.y[i], P.z[i], P.vx[i], P.vy[i], P.vz[i], P.rho[i],
-                params_.density_min_ratio * eos_.reference_density(),
-                params_.density_max_ratio * eos_.reference_density(), P.p[i]);
+                params_.density_min_ratio * eos().reference_density(),
+                params_.density_max_ratio * eos().reference_density(), P.p[i]);
   return b;
 }
 
@@ -557,6 +565,8 @@ MeshFields SphSystem::mesh_fields() const {
     target->resize(3 * n);
     for (std::size_t i = 0; i < n; ++i) (*target)[3 * i + f.component] = v[i];
   }
+  for (const auto& f : P.material)  // the flow material's own fields, as scalars
+    if (f.spec.use & field_snapshot) m.node_fields.push_back({f.spec.name, f.values});
   m.node_fields.push_back({"wall", std::move(kind)});
   m.node_fields.push_back({"id", std::move(id)});
   return m;

@@ -16,6 +16,7 @@
 #include <memory>
 
 #include "contact/particle_surface.hpp"
+#include "sph/flow_material.hpp"
 #include "sph/fluid_eos.hpp"
 #include "sph/implicit_viscosity.hpp"
 #include "sph/inflow.hpp"
@@ -25,10 +26,11 @@
 #include "sph/rate_terms.hpp"
 #include "sph/sph_setup.hpp"
 #include "sph/wall_reactions.hpp"
-#include "sph/rheology.hpp"
 #include "time/mechanical_system.hpp"
 
 namespace sphfdem {
+
+class ViscoplasticFlow;
 
 struct SphDiagnostics {
   double kinetic_energy = 0.0;   // [J], fluid
@@ -92,7 +94,8 @@ class SphSystem {
   MeshFields mesh_fields() const;
   const ParticleArrays& particles() const { return p_; }
   double smoothing_length() const { return h_; }
-  double rest_density() const { return eos_.reference_density(); }
+  double rest_density() const { return eos().reference_density(); }
+  const FlowMaterial& flow_material() const { return *flow_; }
   bool energy_equation() const { return energy_; }
   long long pair_evaluations() const { return pairs_; }
   // Contact with rigid surfaces ([[surface]]) and a structure's faces, or null when the scene
@@ -150,16 +153,16 @@ class SphSystem {
 
  private:
   template <class K> void mirror_weights(const K& kernel);
+  const FluidEos& eos() const { return flow_->eos(); }
   // Has the material a laminar viscous term (Eq. 21, or a Newtonian mu > 0)?
-  bool viscous_material() const { return rheology_.is_bingham() || material_.dynamic_viscosity > 0.0; }
-  template <class K> void rates(const K& kernel);
+  bool viscous_material() const { return flow_->viscous(); }
+  template <class K> void rates(const K& kernel, const ViscoplasticFlow& material);
   RateTerms rate_terms() const;  // the terms this scene's rates evaluate
 
   SphParams params_;
   MaterialParams material_;
   DomainParams domain_;
-  FluidEos eos_;
-  Rheology rheology_;
+  std::unique_ptr<FlowMaterial> flow_;  // EOS, rheology and their state (sph/flow_material.hpp)
   KernelType kernel_type_;
   double h_;
   bool energy_;

@@ -18,7 +18,7 @@ constexpr double min_trace_for_correction = 2.4;
 
 template <class K>
 long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGrid& grid_, const K& kernel,
-                                           const RateTerms& terms, const Rheology& rheology_,
+                                           const RateTerms& terms, const ViscoplasticFlow& material,
                                            const ViscousVelocity& viscous_velocity, RateWork& work) {
   if (terms.fused) return 0;
   const long nf = static_cast<long>(P.fluid);
@@ -115,7 +115,7 @@ long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGri
     const double d01 = 0.5 * (g01 + g10), d02 = 0.5 * (g02 + g20), d12 = 0.5 * (g12 + g21);
     const double dd = g00 * g00 + g11 * g11 + g22 * g22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12);
     P.shear_rate[i] = std::sqrt(2.0 * dd);
-    P.mu[i] = rheology_.viscosity(P.shear_rate[i], P.p[i]);
+    P.mu[i] = material.viscosity(P.shear_rate[i], P.p[i]);
     if (pair_rate) {
       double* gv = grad_v + 9 * i;
       gv[0] = g00, gv[1] = g01, gv[2] = g02, gv[3] = g10, gv[4] = g11, gv[5] = g12, gv[6] = g20, gv[7] = g21, gv[8] = g22;
@@ -131,8 +131,8 @@ long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGri
 }
 
 template long long velocity_gradient_and_continuity(ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&,
-                                                    const RateTerms&, const Rheology&, const ViscousVelocity&, RateWork&);
+                                                    const RateTerms&, const ViscoplasticFlow&, const ViscousVelocity&, RateWork&);
 template long long velocity_gradient_and_continuity(ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&,
-                                                    const RateTerms&, const Rheology&, const ViscousVelocity&, RateWork&);
+                                                    const RateTerms&, const ViscoplasticFlow&, const ViscousVelocity&, RateWork&);
 
 }  // namespace sphfdem

@@ -12,7 +12,7 @@
 #include "sph/neighbour_grid.hpp"
 #include "sph/particle_arrays.hpp"
 #include "sph/rate_terms.hpp"
-#include "sph/rheology.hpp"
+#include "sph/viscoplastic_flow.hpp"
 
 namespace sphfdem {
 
@@ -22,7 +22,7 @@ namespace sphfdem {
 // Returns the number of pairs visited. Does nothing when terms.fused.
 template <class K>
 long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGrid& grid, const K& kernel,
-                                           const RateTerms& terms, const Rheology& rheology,
+                                           const RateTerms& terms, const ViscoplasticFlow& material,
                                            const ViscousVelocity& viscous_velocity, RateWork& work);
 
 }  // namespace sphfdem

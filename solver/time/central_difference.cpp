@@ -13,19 +13,20 @@ namespace {
 constexpr long parallel_threshold = 4096;
 }  // namespace
 
-void velocity_verlet_step(const MechanicalSystem& system, double h, std::vector<double>& u, std::vector<double>& v,
+void velocity_verlet_step(MechanicalSystem& system, double h, std::vector<double>& u, std::vector<double>& v,
                           std::vector<double>& a, std::vector<double>& f) {
   for (std::size_t q = 0; q < u.size(); ++q) {
     v[q] += 0.5 * h * a[q];
     u[q] += h * v[q];
   }
   system.forces(u, f);
+  system.commit_history();
   const auto im = system.inverse_mass();
   for (std::size_t q = 0; q < f.size(); ++q) a[q] = im[q] * f[q];
   for (std::size_t q = 0; q < u.size(); ++q) v[q] += 0.5 * h * a[q];
 }
 
-CentralDifference::CentralDifference(const MechanicalSystem& system, std::vector<double> u0,
+CentralDifference::CentralDifference(MechanicalSystem& system, std::vector<double> u0,
                                      std::vector<double> v0, double dt)
     : system_(system), dt_(dt), u_(std::move(u0)), v_half_(std::move(v0)) {
   const std::size_t n = system_.dof_count();
@@ -40,6 +41,7 @@ CentralDifference::CentralDifference(const MechanicalSystem& system, std::vector
 
 void CentralDifference::accelerations() {
   system_.forces(u_, f_);
+  system_.commit_history();
   const auto inv_m = system_.inverse_mass();
   const long n = static_cast<long>(u_.size());
 #pragma omp parallel for schedule(static) if (n >= parallel_threshold)

@@ -22,12 +22,12 @@ struct IntegratorState {
 // substeps (the structure inside the flow's step, model/coupled_stepper.hpp): the same central
 // difference at integer-step velocities, v += h/2 a; u += h v; a = M^-1 f(u); v += h/2 a. f is
 // scratch of the system's size.
-void velocity_verlet_step(const MechanicalSystem& system, double h, std::vector<double>& u, std::vector<double>& v,
+void velocity_verlet_step(MechanicalSystem& system, double h, std::vector<double>& u, std::vector<double>& v,
                           std::vector<double>& a, std::vector<double>& f);
 
 class CentralDifference {
  public:
-  CentralDifference(const MechanicalSystem& system, std::vector<double> u0, std::vector<double> v0,
+  CentralDifference(MechanicalSystem& system, std::vector<double> u0, std::vector<double> v0,
                     double dt);
 
   void step();
@@ -54,7 +54,7 @@ class CentralDifference {
 
  private:
   void accelerations();
-  const MechanicalSystem& system_;
+  MechanicalSystem& system_;
   double dt_;
   long step_ = 0;
   std::vector<double> u_, v_half_, a_, f_;

@@ -28,8 +28,15 @@ class MechanicalSystem {
   // Inverse lumped mass per degree of freedom [1/kg]; 0 marks a fixed degree of freedom.
   virtual std::span<const double> inverse_mass() const = 0;
   // Net force per degree of freedom [N] at displacement u (gather form: each entry written by
-  // one thread in a fixed order, so the result is independent of the thread count).
-  virtual void forces(std::span<const double> u, std::span<double> f) const = 0;
+  // one thread in a fixed order, so the result is independent of the thread count). Evaluated
+  // from the committed history (damage, contact friction): calling it twice at the same u gives
+  // the same forces. Not const: it fills the evaluation's work arrays and its trial history.
+  virtual void forces(std::span<const double> u, std::span<double> f) = 0;
+  // Accepts the last forces() evaluation as the step's: its trial history (damage, which never
+  // heals; friction springs; faces freed by failed interfaces) becomes the committed one. The
+  // integrators call it once per step, right after the step's force evaluation; a driver that
+  // calls forces() along a path must do the same.
+  virtual void commit_history() {}
   // Stable-step estimate [s] before any safety factor (Eq. 32 and its spring analogue).
   virtual double stable_step() const = 0;
   // Elastic energy stored at displacement u [J].

@@ -131,8 +131,8 @@ BarModes bar_modes(const BarParams& p) {
   }
   std::vector<long> free;
   for (long i = 0; i < nn; ++i) {
-    const bool fixed = (i == 0 && (p.fixed_end == "left" || p.fixed_end == "both")) ||
-                       (i == nn - 1 && (p.fixed_end == "right" || p.fixed_end == "both"));
+    const bool fixed = (i == 0 && (p.fixed_end == BarFixedEnd::left || p.fixed_end == BarFixedEnd::both)) ||
+                       (i == nn - 1 && (p.fixed_end == BarFixedEnd::right || p.fixed_end == BarFixedEnd::both));
     if (!fixed) free.push_back(i);
   }
   const long nf = static_cast<long>(free.size());

@@ -120,6 +120,7 @@ Measured drive(FdemSystem& sys, const Run& run, const Exact& ex, double K, State
       if (m.node_block[i] == 1)
         for (int k = 0; k < 3; ++k) u[3 * i + k] = d[k];
     sys.forces(u, f);
+    sys.commit_history();  // each point of the path is a step of the loading
     Vec3 reaction = Vec3::Zero();
     for (std::size_t i = 0; i < m.nodes.size(); ++i)
       if (m.node_block[i] == 1) reaction += Vec3(f[3 * i], f[3 * i + 1], f[3 * i + 2]);
@@ -186,7 +187,9 @@ CaseResult run_cohesive_single_element(const CaseContext& ctx) {
     const std::string stem = std::filesystem::path(file).stem().string();
     for (const std::string criterion : {"power_law", "benzeggagh_kenane"}) {
       // The file's exponent belongs to its own criterion; the other criterion gets its usual one.
-      const double exponent = criterion == c.criterion ? c.exponent : (criterion == "power_law" ? 2.0 : 1.45);
+      const MixedModeCriterion law =
+          criterion == "power_law" ? MixedModeCriterion::power_law : MixedModeCriterion::benzeggagh_kenane;
+      const double exponent = law == c.criterion ? c.exponent : (criterion == "power_law" ? 2.0 : 1.45);
       const std::string group = stem + "_" + (criterion == "power_law" ? "power" : "bk");
       double worst_peak = 0.0, worst_init = 0.0, worst_fail = 0.0, worst_energy = 0.0, worst_slope = 0.0,
              worst_account = 0.0, worst_quads = 0.0, worst_criterion = 0.0;
@@ -286,6 +289,7 @@ CaseResult run_cohesive_single_element(const CaseContext& ctx) {
       for (std::size_t i = 0; i < mesh.nodes.size(); ++i)
         if (mesh.node_block[i] == 1) u[3 * i + 2] = closing * k / 100.0;
       sys.forces(u, f);
+      sys.commit_history();
       ++steps;
       for (std::size_t e = 0; e < mesh.interfaces.size(); ++e) dmax = std::max(dmax, sys.element_damage(e));
     }

@@ -102,7 +102,7 @@ CaseResult run_hydrostatic_wall(const CaseContext& ctx) {
   const BoxParams& box = base.fluid_boxes.at(0);
   const double g = 9.81, rho0 = base.material->reference_density;
   const double H = box.max[2] - box.min[2], W = box.max[1] - box.min[1], L = box.max[0] - box.min[0];
-  SPHFDEM_REQUIRE(input, base.material->eos == "tait",
+  SPHFDEM_REQUIRE(input, base.material->eos == EosModel::tait,
                   base.where("material.eos") << "hydrostatic_wall's exact column is written for the Tait EOS");
   const auto [force_per_width, mass_per_area] = exact_column(*base.material, H, g);
   const double force_ref = force_per_width * W, weight = mass_per_area * g * W * L;

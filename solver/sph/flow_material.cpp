@@ -1,0 +1,16 @@
+#include "sph/flow_material.hpp"
+
+#include "sph/viscoplastic_flow.hpp"
+
+namespace sphfdem {
+
+void FlowMaterial::declare_state(ParticleArrays& P) const {
+  for (const MaterialFieldSpec& spec : state_fields()) P.add_material_field(spec);
+}
+
+std::unique_ptr<FlowMaterial> make_flow_material(const MaterialParams& m) {
+  // One law today; the scene's [material] will name the others.
+  return std::make_unique<ViscoplasticFlow>(m);
+}
+
+}  // namespace sphfdem
