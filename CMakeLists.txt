@@ -22,6 +22,7 @@ set(CGAL_DO_NOT_WARN_ABOUT_CMAKE_BUILD_TYPE TRUE)  # the debug preset is slow on
 find_package(CGAL REQUIRED)                   # Voronoi blocks (geometry/, one translation unit)
 find_package(HDF5 REQUIRED COMPONENTS C)      # snapshots read by ParaView through XDMF
 find_package(GSL REQUIRED)                    # seeded random numbers with a defined sequence
+find_package(GDAL 3 REQUIRED)                 # DEM rasters: ESRI ASCII grids and GeoTIFF (io/dem_raster.cpp only)
 find_package(OpenMP REQUIRED COMPONENTS CXX)  # threads over particles/elements (gather form)
 find_package(tomlplusplus 3 REQUIRED)         # scene files (TOML, with line numbers per key)
 find_package(CLI11 REQUIRED)                  # command-line interface

@@ -9,6 +9,7 @@ packages=(
   libcgal-dev          # CGAL: Voronoi blocks of the check dam
   libhdf5-dev          # HDF5: snapshots (read by ParaView through XDMF)
   libgsl-dev           # GSL: seeded random numbers with a defined sequence
+  libgdal-dev          # GDAL: DEM rasters (ESRI ASCII grid, GeoTIFF) for [terrain]
   libtomlplusplus-dev  # toml++: scene files with line numbers in every message
   libcli11-dev         # CLI11: the command line
   nlohmann-json3-dev   # nlohmann/json: result.json, run.json, summary.json

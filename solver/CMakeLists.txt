@@ -45,6 +45,7 @@ add_library(sphfdem_solver
   geometry/gmsh_reader.cpp
   geometry/triangle_mesh.cpp
   geometry/box_bins.cpp
+  geometry/height_field.cpp
   contact/particle_surface.cpp
   time/central_difference.cpp
   $<TARGET_OBJECTS:sphfdem_cgal>
@@ -52,6 +53,7 @@ add_library(sphfdem_solver
   io/csv_series.cpp
   io/hdf5_snapshot.cpp
   io/json_file.cpp
+  io/dem_raster.cpp
   model/model.cpp
   model/run_loop.cpp
   model/sph_setup.cpp
@@ -66,7 +68,7 @@ target_include_directories(sphfdem_solver SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_options(sphfdem_solver PRIVATE ${SPHFDEM_WARNINGS})
 target_link_libraries(sphfdem_solver
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX GSL::gsl
-  PRIVATE tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES} $<LINK_ONLY:CGAL::CGAL>)
+  PRIVATE tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES} $<LINK_ONLY:CGAL::CGAL> GDAL::GDAL)
 
 add_executable(sphfdem app/main.cpp)
 target_compile_options(sphfdem PRIVATE ${SPHFDEM_WARNINGS})

@@ -13,10 +13,11 @@ add_executable(sphfdem_unit_tests
   test_fdem.cpp
   test_geometry.cpp
   test_coupling.cpp
+  test_terrain.cpp
 )
 target_compile_options(sphfdem_unit_tests PRIVATE ${SPHFDEM_WARNINGS})
 target_compile_definitions(sphfdem_unit_tests PRIVATE SPHFDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(sphfdem_unit_tests PRIVATE sphfdem_verification sphfdem_solver GTest::gtest_main)
+target_link_libraries(sphfdem_unit_tests PRIVATE sphfdem_verification sphfdem_solver GTest::gtest_main GDAL::GDAL)
 # ctest runs two tests at once: threads that wait passively keep two threaded tests sharing two
 # cores from spinning against each other (two 4 s SPH tests took minutes side by side in CI).
 gtest_discover_tests(sphfdem_unit_tests PROPERTIES LABELS unit ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE"
@@ -54,6 +55,17 @@ add_test(NAME cli_sound_speed_underflow_exit_2
           -DEXIT=2 "-DCONTAINS=sound_speed = 1e+300 m/s;stable step;overflow;allowed: at most"
           "-DABSENT=${CLI_OUT}/c0" "-DCLEAN=${CLI_OUT}/c0" -P ${CLI_SCRIPT})
 set_tests_properties(cli_duplicate_name_exit_2 cli_sound_speed_underflow_exit_2 PROPERTIES LABELS unit)
+# [terrain]: a DEM GDAL cannot read is refused before any work, naming the file (exit 2); a
+# readable one is reported with its driver, grid and checksum.
+add_test(NAME cli_bad_terrain_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/terrain_block.toml;--set;terrain.file=\"bad_range.toml\";--out;${CLI_OUT}/bad_terrain"
+          -DEXIT=2 "-DCONTAINS=bad_range.toml: not a raster GDAL can read" "-DABSENT=${CLI_OUT}/bad_terrain"
+          "-DCLEAN=${CLI_OUT}/bad_terrain" -P ${CLI_SCRIPT})
+add_test(NAME cli_terrain_run
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/terrain_block.toml;--set;run.end_time=0.01;--out;${CLI_OUT}/terrain"
+          -DEXIT=0 "-DCONTAINS=# terrain: ;plane_10deg.asc (AAIGrid), 21 x 9 cells of 0.1 x 0.1 m;checksum;state hash"
+          "-DPRESENT=${CLI_OUT}/terrain/run.json" "-DCLEAN=${CLI_OUT}/terrain" -P ${CLI_SCRIPT})
+set_tests_properties(cli_bad_terrain_exit_2 cli_terrain_run PROPERTIES LABELS unit)
 add_test(NAME cli_missing_scene_exit_2
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;no_such_scene.toml;--out;${CLI_OUT}/missing"
           -DEXIT=2 "-DCONTAINS=no_such_scene.toml" "-DABSENT=${CLI_OUT}/missing" -P ${CLI_SCRIPT})

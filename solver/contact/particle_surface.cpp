@@ -14,6 +14,10 @@ ParticleSurfaceContact::ParticleSurfaceContact(std::vector<ContactSurface> surfa
   SPHFDEM_VERIFY(thickness_ > 0.0, "contact thickness must be positive");
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (std::size_t s = 0; s < surfaces_.size(); ++s) {
+    if (surfaces_[s].height.nx > 0) {
+      height_surfaces_.push_back(static_cast<int>(s));
+      continue;
+    }
     const TriangleMesh& m = surfaces_[s].mesh;
     for (std::size_t t = 0; t < m.triangles.size(); ++t) {
       const auto& f = m.triangles[t];
@@ -142,6 +146,20 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
     };
     if (rigid) scan(bins_, triangles_, false);
     if (moving) scan(moving_bins_, moving_, true);
+    // Height fields: the tangent plane of the bilinear surface below the particle. On a plane
+    // its distance is exact; on a curved terrain it differs from the nearest-point distance by
+    // the curvature over a thickness, far below a cell.
+    for (const int hs : height_surfaces_) {
+      TerrainPoint below;
+      if (!terrain_below(surfaces_[hs].height, p.x(), p.y(), below)) continue;
+      const double signed_distance = (p.z() - below.z) * below.normal.z();
+      // Within the thickness on either side, as for triangles: deeper is not a contact.
+      if (!(std::fabs(signed_distance) < thickness_) || rec.count == max_contacts) continue;
+      const int slot = rec.count++;
+      rec.surface[slot] = hs;
+      direction[slot] = below.normal;
+      depth[slot] = thickness_ - signed_distance;  // also behind the surface: pushed back along the normal
+    }
     const double inv_m = 1.0 / mass[i];
     for (int k = 0; k < rec.count; ++k) {
       rec.normal[k] = direction[k];

@@ -26,6 +26,7 @@
 
 #include "core/types.hpp"
 #include "geometry/box_bins.hpp"
+#include "geometry/height_field.hpp"
 #include "geometry/triangle_mesh.hpp"
 
 namespace sphfdem {
@@ -33,6 +34,7 @@ namespace sphfdem {
 struct ContactSurface {
   std::string name;
   TriangleMesh mesh;
+  HeightField height;      // a terrain (nx > 0): searched in O(1) below the particle instead of the mesh
   double friction = 0.0;   // mu [1]
   double stiffness = 0.0;  // k_p [N/m]
   double damping = 0.0;    // zeta: normal dashpot 2 zeta sqrt(k_p m) against the approach speed [1]
@@ -110,6 +112,7 @@ class ParticleSurfaceContact {
     Vec3 face_velocity[max_contacts];           // [m/s], zero on rigid surfaces
   };
   std::vector<ContactSurface> surfaces_;
+  std::vector<int> height_surfaces_;  // the surfaces that are height fields
   std::vector<Triangle> triangles_;
   double thickness_;
   BoxBins bins_;  // static grid of the triangles

@@ -133,7 +133,8 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   // 1. Build: particles, grid, EOS, rheology, and the structure. Input errors surface here,
   // before any output.
-  SphSystem sph(sph_setup(scene));
+  nlohmann::json setup_record = nlohmann::json::object();  // the files the set-up read
+  SphSystem sph(sph_setup(scene, &setup_record));
   ThreadScope threads(options.threads >= 0 ? options.threads : static_cast<int>(scene.run.threads));
   const ParticleArrays& P = sph.particles();
   if (!options.quiet && options.log != nullptr) {
@@ -142,6 +143,14 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
                  "# model sph: %zu fluid and %zu wall particles, h = %.6g m, energy equation %s, %d threads\n",
                  P.fluid, P.wall, sph.smoothing_length(), sph.energy_equation() ? "on" : "off (EOS ignores E)",
                  threads.count());
+    if (setup_record.contains("terrain")) {
+      const auto& t = setup_record["terrain"];
+      std::fprintf(options.log, "# terrain: %s (%s), %s x %s cells of %s x %s m, CRS %s, checksum %s\n",
+                   t["file"].get<std::string>().c_str(), t["driver"].get<std::string>().c_str(),
+                   t["cells"][0].dump().c_str(), t["cells"][1].dump().c_str(), t["cell_size"][0].dump().c_str(),
+                   t["cell_size"][1].dump().c_str(), t["crs"].get<std::string>().c_str(),
+                   t["checksum_fnv1a64"].get<std::string>().c_str());
+    }
   }
   CoupledStepper stepper(sph, scene);
   const FdemSystem* structure = stepper.structure();
@@ -192,6 +201,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     fields["structure"] = structure_record(*structure);
     fields["structure_stable_step"] = stepper.structure_step();
   }
+  for (const auto& [key, value] : setup_record.items()) fields[key] = value;
   if (sph.implicit_viscosity()) fields["implicit_viscosity_iterations_max"] = sph.implicit_iterations_max();
   finish_run(scene, structure ? "sph+structure" : "sph", scene_stepper.writes_snapshots(), loop_s, fields, options, summary);
   return summary;

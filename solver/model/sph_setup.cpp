@@ -5,10 +5,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/error.hpp"
+#include "geometry/height_field.hpp"
 #include "geometry/triangle_mesh.hpp"
 #include "io/csv_series.hpp"
+#include "io/dem_raster.hpp"
 #include "sph/fluid_eos.hpp"
 #include "sph/sph_system.hpp"
 
@@ -28,14 +31,28 @@ void lattice(const BoxParams& b, double dp, F&& f) {
         f(b.min[0] + (i + 0.5) * dp, b.min[1] + (j + 0.5) * dp, b.min[2] + (k + 0.5) * dp);
 }
 
-// The fluid and wall particles of the boxes, and the wall groups that report force.
-void generate(const Scene& scene, const FluidEos& eos, SphSetup& s) {
+// The fluid and wall particles of the boxes, and the wall groups that report force. Over a
+// terrain, a fluid box fills only what lies above the ground: sites closer to the terrain's
+// surface than half a spacing (or below it) are left out, so a release volume can be given as
+// a box that cuts into the slope; sites off the terrain's grid are kept.
+void generate(const Scene& scene, const FluidEos& eos, const HeightField* terrain, SphSetup& s) {
   const SphParams& sph = s.sph;
   ParticleArrays& P = s.particles;
   const double dp = sph.dp, rho0 = eos.reference_density(), m = rho0 * dp * dp * dp;
   std::vector<std::array<double, 6>> fluid, wall;
-  for (const auto& b : scene.fluid_boxes)
-    lattice(b, dp, [&](double x, double y, double z) { fluid.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
+  std::vector<std::size_t> box_of;  // per fluid particle, its box
+  const auto above_ground = [&](double x, double y, double z) {
+    TerrainPoint below;
+    return !terrain || !terrain_below(*terrain, x, y, below) || (z - below.z) * below.normal.z() >= 0.5 * dp;
+  };
+  for (std::size_t k = 0; k < scene.fluid_boxes.size(); ++k) {
+    const BoxParams& b = scene.fluid_boxes[k];
+    lattice(b, dp, [&](double x, double y, double z) {
+      if (!above_ground(x, y, z)) return;
+      fluid.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]});
+      box_of.push_back(k);
+    });
+  }
   for (const auto& b : scene.wall_boxes)
     lattice(b, dp, [&](double x, double y, double z) { wall.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
   SPHFDEM_REQUIRE(input, !fluid.empty() || !scene.inflows.empty(),
@@ -72,20 +89,18 @@ void generate(const Scene& scene, const FluidEos& eos, SphSetup& s) {
   const Vec3 g(sph.body_acceleration[0], sph.body_acceleration[1], sph.body_acceleration[2]);
   if (sph.hydrostatic_start && g.norm() > 0.0) {
     const Vec3 up = -g.normalized();
-    std::size_t i = 0;
-    for (const auto& b : scene.fluid_boxes) {
-      double level = -INFINITY;
+    std::vector<double> level(scene.fluid_boxes.size(), -INFINITY);
+    for (std::size_t k = 0; k < scene.fluid_boxes.size(); ++k) {
+      const BoxParams& b = scene.fluid_boxes[k];
       for (int c = 0; c < 8; ++c) {
         const Vec3 corner((c & 1) ? b.max[0] : b.min[0], (c & 2) ? b.max[1] : b.min[1], (c & 4) ? b.max[2] : b.min[2]);
-        level = std::max(level, up.dot(corner));
+        level[k] = std::max(level[k], up.dot(corner));
       }
-      std::size_t count = 0;
-      lattice(b, dp, [&](double, double, double) { ++count; });
-      for (std::size_t k = 0; k < count; ++k, ++i) {
-        const double depth = level - up.dot(Vec3(P.x[i], P.y[i], P.z[i]));
-        P.rho[i] = eos.density_from_pressure(rho0 * g.norm() * std::max(0.0, depth));
-        P.mass[i] = P.rho[i] * dp * dp * dp;
-      }
+    }
+    for (std::size_t i = 0; i < P.fluid; ++i) {
+      const double depth = level[box_of[i]] - up.dot(Vec3(P.x[i], P.y[i], P.z[i]));
+      P.rho[i] = eos.density_from_pressure(rho0 * g.norm() * std::max(0.0, depth));
+      P.mass[i] = P.rho[i] * dp * dp * dp;
     }
   }
 }
@@ -98,16 +113,46 @@ Hydrograph hydrograph_of(const InflowParams& p) {
   return Hydrograph::triangular(p.triangular_volume, p.triangular_duration, p.triangular_peak_time);
 }
 
+// [terrain]: the DEM as a height-field contact surface named "terrain".
+ContactSurface terrain_surface(const TerrainParams& t, double default_stiffness, nlohmann::json* record) {
+  const DemRaster r = read_dem_raster(t.file, {t.crop, t.x_min, t.x_max, t.y_min, t.y_max});
+  ContactSurface c;
+  c.name = "terrain";
+  c.friction = t.friction;
+  c.damping = t.damping;
+  c.stiffness = t.stiffness > 0.0 ? t.stiffness : default_stiffness;
+  c.height.x0 = r.x0, c.height.y0 = r.y0, c.height.dx = r.dx, c.height.dy = r.dy;
+  c.height.nx = r.nx, c.height.ny = r.ny;
+  c.height.z = r.z;
+  check_height_field(c.height, t.file + ": ");
+  if (record) {
+    (*record)["terrain"] = {{"file", t.file},
+                            {"driver", r.driver},
+                            {"crs", r.crs_name.empty() ? "none stated in the file" : r.crs_name},
+                            {"crs_wkt", r.crs_wkt},
+                            {"checksum_fnv1a64", r.checksum},
+                            {"cells", {r.nx, r.ny}},
+                            {"raster_cells", {r.raster_nx, r.raster_ny}},
+                            {"cell_size", {r.dx, r.dy}},
+                            {"first_cell_centre", {r.x0, r.y0}},
+                            {"nodata_cells", r.nodata_cells}};
+  }
+  return c;
+}
+
 }  // namespace
 
-SphSetup sph_setup(const Scene& scene) {
+SphSetup sph_setup(const Scene& scene, nlohmann::json* record) {
   SphSetup s;
   s.sph = *scene.sph;
   s.material = *scene.material;
   s.domain = *scene.domain;
   const FluidEos eos(s.material);
-  generate(scene, eos, s);
   const double dp = s.sph.dp;
+  // The terrain first: the fluid boxes fill only what lies above it.
+  std::optional<ContactSurface> terrain;
+  if (scene.terrain) terrain = terrain_surface(*scene.terrain, default_contact_stiffness(eos, dp), record);
+  generate(scene, eos, terrain ? &terrain->height : nullptr, s);
   std::size_t planned = s.particles.size();
   for (std::size_t k = 0; k < scene.inflows.size(); ++k) {
     s.inflows.emplace_back(scene.inflows[k], dp, hydrograph_of(scene.inflows[k]));
@@ -142,6 +187,7 @@ SphSetup sph_setup(const Scene& scene) {
     else c.mesh = box_mesh(v(f.min), v(f.max));
     s.surfaces.push_back(std::move(c));
   }
+  if (terrain) s.surfaces.push_back(std::move(*terrain));
   return s;
 }
 

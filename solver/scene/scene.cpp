@@ -303,6 +303,31 @@ const SectionBinding<SurfaceParams>& surface_binding() {
   return binding;
 }
 
+const SectionBinding<TerrainParams>& terrain_binding() {
+  static const auto binding = [] {
+    SectionBinding<TerrainParams> b("terrain",
+                                    "the ground the flow runs on: a DEM raster (ESRI ASCII grid or GeoTIFF, read by "
+                                    "GDAL) as a height field, bilinear between the cell centres, with the penalty "
+                                    "contact (Eq. 8) and Coulomb friction (Eq. 9) of [[surface]]; its series columns "
+                                    "are force_terrain_x/y/z [N]. Coordinates are the raster's own (e.g. UTM metres)");
+    b.path("file", &TerrainParams::file, "the DEM: .asc (ESRI ASCII grid) or .tif (GeoTIFF), heights in m")
+        .boolean("crop", &TerrainParams::crop, false,
+                 "read only the cells whose centres lie in [x_min, x_max] x [y_min, y_max]")
+        .real("x_min", &TerrainParams::x_min, "m", Range::any(), 0.0, "crop window: west edge")
+        .real("x_max", &TerrainParams::x_max, "m", Range::any(), 0.0, "crop window: east edge")
+        .real("y_min", &TerrainParams::y_min, "m", Range::any(), 0.0, "crop window: south edge")
+        .real("y_max", &TerrainParams::y_max, "m", Range::any(), 0.0, "crop window: north edge")
+        .real("friction", &TerrainParams::friction, "1", Range::closed(0.0, 2.0), 0.3,
+              "Coulomb friction coefficient between the flow and the ground (0.3 in the paper's G62 case)")
+        .real("stiffness", &TerrainParams::stiffness, "N/m", Range::non_negative(), 0.0,
+              "penalty stiffness k_p per particle (Eq. 8); 0: 100 rho0 c0^2 dp, as for [[surface]]")
+        .real("damping", &TerrainParams::damping, "1", Range::closed(0.0, 1.0), 0.0,
+              "ratio zeta of a normal dashpot against the approach speed (not in the paper; 0 = pure penalty)");
+    return b;
+  }();
+  return binding;
+}
+
 const SectionBinding<StructureParams>& structure_binding() {
   static const auto binding = [] {
     SectionBinding<StructureParams> b("structure",
@@ -395,7 +420,7 @@ std::vector<SectionSchema> scene_schema() {
   return {run_binding().schema(),      output_binding().schema(), spring_mass_binding().schema(),
           bar_binding().schema(),      material_binding().schema(), sph_binding().schema(),
           domain_binding().schema(),   fluid_box_binding().schema(), wall_box_binding().schema(),
-          inflow_binding().schema(),   surface_binding().schema(),   structure_binding().schema(),
+          inflow_binding().schema(),   surface_binding().schema(),   terrain_binding().schema(),   structure_binding().schema(),
           cohesive_binding().schema()};
 }
 

@@ -109,6 +109,17 @@ struct SurfaceParams {
   double damping = 0.0;        // normal dashpot ratio zeta
 };
 
+// [terrain]: the ground the flow runs on, a DEM raster read through GDAL and used as a height
+// field (bilinear between cell centres) with the penalty contact and friction of Eq. 8-9.
+struct TerrainParams {
+  std::string file;            // .asc (ESRI ASCII grid) or .tif (GeoTIFF)
+  bool crop = false;           // read only the cells whose centres lie in [x_min, x_max] x [y_min, y_max]
+  double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  // [m], the raster's coordinates
+  double friction = 0.3;       // Coulomb mu [1]
+  double stiffness = 0.0;      // k_p [N/m]; 0: automatic
+  double damping = 0.0;        // normal dashpot ratio zeta [1]
+};
+
 struct Scene {
   std::filesystem::path file;  // where it was read from
   RunParams run;
@@ -122,6 +133,7 @@ struct Scene {
   std::vector<BoxParams> wall_boxes;   // [[wall_box]]
   std::vector<InflowParams> inflows;   // [[inflow]]
   std::vector<SurfaceParams> surfaces; // [[surface]]
+  std::optional<TerrainParams> terrain;
   std::optional<StructureParams> structure;
   std::optional<CohesiveParams> cohesive;
   std::map<std::string, int> lines;  // "section.key" and "section" -> source line

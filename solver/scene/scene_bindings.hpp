@@ -15,6 +15,7 @@ const SectionBinding<BoxParams>& fluid_box_binding();
 const SectionBinding<BoxParams>& wall_box_binding();
 const SectionBinding<StructureParams>& structure_binding();
 const SectionBinding<SurfaceParams>& surface_binding();
+const SectionBinding<TerrainParams>& terrain_binding();
 const SectionBinding<CohesiveParams>& cohesive_binding();
 const SectionBinding<InflowParams>& inflow_binding();
 }  // namespace sphfdem

@@ -456,6 +456,18 @@ void check_combinations(const Scene& s, SceneUse use) {
                     s.where(std::string(section) == "domain" ? "domain" : std::string(section) + ".0")
                         << "[" << section << "] is given but there is no [sph] section to use it");
   }
+  if (s.terrain) {
+    const TerrainParams& t = *s.terrain;
+    SPHFDEM_REQUIRE(input, s.sph.has_value(), s.where("terrain") << "[terrain] is given but there is no [sph] section to use it");
+    SPHFDEM_REQUIRE(input, !t.file.empty(), s.where("terrain") << "[terrain] needs file, a DEM raster (.asc or .tif)");
+    SPHFDEM_REQUIRE(input, !t.crop || (t.x_max > t.x_min && t.y_max > t.y_min),
+                    s.where("terrain.crop") << "[terrain] crop = true needs x_max > x_min and y_max > y_min [m]; "
+                                               "given x in [" << t.x_min << ", " << t.x_max << "], y in ["
+                                            << t.y_min << ", " << t.y_max << "]");
+    for (const SurfaceParams& f : s.surfaces)
+      SPHFDEM_REQUIRE(input, f.name != "terrain",
+                      s.where("terrain") << "[[surface]] name \"terrain\" is the [terrain]'s force columns; choose another");
+  }
   for (std::size_t i = 0; i < s.surfaces.size(); ++i) {
     const SurfaceParams& f = s.surfaces[i];
     const std::string at = "surface." + std::to_string(i);
@@ -578,6 +590,7 @@ Scene read_table(const toml::table& root, const std::filesystem::path& file, Sce
   take_all(wall_box_binding(), repeated, scene.wall_boxes, scene);
   take_all(inflow_binding(), repeated, scene.inflows, scene);
   take_all(surface_binding(), repeated, scene.surfaces, scene);
+  take(terrain_binding(), sections, scene.terrain, scene);
   take(structure_binding(), sections, scene.structure, scene);
   take(cohesive_binding(), sections, scene.cohesive, scene);
   if (scene.run.name.empty()) scene.run.name = file.stem().string();

@@ -1,0 +1,122 @@
+#include "io/dem_raster.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <algorithm>
+
+#include <cpl_error.h>
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include "core/error.hpp"
+#include "core/state_hash.hpp"
+
+namespace sphfdem {
+
+namespace {
+
+// GDAL's own message of the last failure, without its printing to stderr (GDAL reports
+// through a handler; ours keeps it quiet for the scope of the read).
+class QuietGdal {
+ public:
+  QuietGdal() { CPLPushErrorHandler(CPLQuietErrorHandler); }
+  ~QuietGdal() { CPLPopErrorHandler(); }
+  QuietGdal(const QuietGdal&) = delete;
+  QuietGdal& operator=(const QuietGdal&) = delete;
+  static std::string last() {
+    const char* m = CPLGetLastErrorMsg();
+    return m && *m ? std::string(": ") + m : std::string();
+  }
+};
+
+struct CloseDataset {
+  void operator()(GDALDataset* d) const { GDALClose(d); }
+};
+
+std::string file_checksum(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  StateHash h;
+  h.add(bytes);
+  return h.hex();
+}
+
+}  // namespace
+
+DemRaster read_dem_raster(const std::filesystem::path& file, const RasterWindow& window) {
+  const std::string what = file.string() + ": ";
+  SPHFDEM_REQUIRE(input, std::filesystem::is_regular_file(file), what << "no such file (a DEM raster, .asc or .tif)");
+  GDALAllRegister();  // idempotent: GDAL's driver registry
+  QuietGdal quiet;
+  const char* const drivers[] = {"AAIGrid", "GTiff", nullptr};
+  std::unique_ptr<GDALDataset, CloseDataset> ds(
+      GDALDataset::FromHandle(GDALOpenEx(file.c_str(), GDAL_OF_RASTER | GDAL_OF_READONLY, drivers, nullptr, nullptr)));
+  SPHFDEM_REQUIRE(input, ds != nullptr,
+                  what << "not a raster GDAL can read as an ESRI ASCII grid or a GeoTIFF" << QuietGdal::last());
+  SPHFDEM_REQUIRE(input, ds->GetRasterCount() >= 1, what << "the raster has no band");
+  DemRaster r;
+  r.driver = ds->GetDriver() ? ds->GetDriver()->GetDescription() : "";
+  r.raster_nx = ds->GetRasterXSize();
+  r.raster_ny = ds->GetRasterYSize();
+  double gt[6];
+  SPHFDEM_REQUIRE(input, ds->GetGeoTransform(gt) == CE_None,
+                  what << "no georeferencing (geotransform): the cell size and origin are unknown");
+  SPHFDEM_REQUIRE(input, gt[2] == 0.0 && gt[4] == 0.0 && gt[1] > 0.0 && gt[5] < 0.0,
+                  what << "a rotated or south-up raster (geotransform " << gt[1] << ", " << gt[2] << ", " << gt[4]
+                       << ", " << gt[5] << "); allowed: north-up, square or rectangular cells");
+  // Cells whose centres lie in the window: columns [c0, c1), rows [r0, r1) from the north.
+  long c0 = 0, c1 = r.raster_nx, r0 = 0, r1 = r.raster_ny;
+  if (window.crop) {
+    const auto col = [&](double x) { return (x - gt[0]) / gt[1] - 0.5; };
+    const auto row = [&](double y) { return (y - gt[3]) / gt[5] - 0.5; };
+    c0 = std::max(0L, static_cast<long>(std::ceil(col(window.x_min))));
+    c1 = std::min(r.raster_nx, static_cast<long>(std::floor(col(window.x_max))) + 1);
+    r0 = std::max(0L, static_cast<long>(std::ceil(row(window.y_max))));
+    r1 = std::min(r.raster_ny, static_cast<long>(std::floor(row(window.y_min))) + 1);
+    SPHFDEM_REQUIRE(input, c1 - c0 >= 2 && r1 - r0 >= 2,
+                    what << "the window x in [" << window.x_min << ", " << window.x_max << "], y in [" << window.y_min
+                         << ", " << window.y_max << "] m holds " << std::max(0L, c1 - c0) << " x "
+                         << std::max(0L, r1 - r0) << " cells of the raster (x from " << gt[0] << " to "
+                         << gt[0] + gt[1] * r.raster_nx << ", y from " << gt[3] + gt[5] * r.raster_ny << " to " << gt[3]
+                         << " m); allowed: at least 2 x 2");
+  }
+  r.nx = c1 - c0;
+  r.ny = r1 - r0;
+  r.dx = gt[1];
+  r.dy = -gt[5];
+  r.x0 = gt[0] + (static_cast<double>(c0) + 0.5) * gt[1];
+  r.y0 = gt[3] + (static_cast<double>(r1 - 1) + 0.5) * gt[5];  // the southmost row read
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  std::vector<double> north_first(static_cast<std::size_t>(r.nx * r.ny));
+  SPHFDEM_REQUIRE(input,
+                  band->RasterIO(GF_Read, static_cast<int>(c0), static_cast<int>(r0), static_cast<int>(r.nx),
+                                 static_cast<int>(r.ny), north_first.data(), static_cast<int>(r.nx),
+                                 static_cast<int>(r.ny), GDT_Float64, 0, 0, nullptr) == CE_None,
+                  what << "the heights cannot be read" << QuietGdal::last());
+  int has_nodata = 0;
+  const double nodata = band->GetNoDataValue(&has_nodata);
+  r.z.resize(north_first.size());
+  for (long j = 0; j < r.ny; ++j)
+    for (long i = 0; i < r.nx; ++i) {
+      double h = north_first[static_cast<std::size_t>((r.ny - 1 - j) * r.nx + i)];
+      if ((has_nodata && h == nodata) || !std::isfinite(h)) {
+        h = NAN;
+        ++r.nodata_cells;
+      }
+      r.z[static_cast<std::size_t>(j * r.nx + i)] = h;
+    }
+  SPHFDEM_REQUIRE(input, r.nodata_cells < r.nx * r.ny,
+                  what << "every cell " << (window.crop ? "in the window " : "") << "is nodata");
+  if (const OGRSpatialReference* srs = ds->GetSpatialRef()) {
+    if (const char* name = srs->GetName()) r.crs_name = name;
+    char* wkt = nullptr;
+    if (srs->exportToWkt(&wkt) == OGRERR_NONE && wkt) r.crs_wkt = wkt;
+    CPLFree(wkt);
+  }
+  r.checksum = file_checksum(file);
+  return r;
+}
+
+}  // namespace sphfdem

@@ -1,0 +1,35 @@
+#pragma once
+// Reads a DEM raster through GDAL (Debian libgdal-dev): ESRI ASCII grids (.asc) and GeoTIFF
+// (.tif). A well-kept library, not a reader of our own: GDAL knows the formats' corner cases
+// (cell-corner and cell-centre origins, nodata, tiling, compression, CRS in .prj or GeoKeys).
+// The result is plain data: heights at the cell centres, south row first, nodata as NaN.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace sphfdem {
+
+// An optional crop, in the raster's own coordinates: the cells whose centres lie inside.
+struct RasterWindow {
+  bool crop = false;
+  double x_min = 0.0, x_max = 0.0, y_min = 0.0, y_max = 0.0;  // [m]
+};
+
+struct DemRaster {
+  double x0 = 0.0, y0 = 0.0;  // centre of the south-west cell [m]
+  double dx = 0.0, dy = 0.0;  // cell size east and north [m]
+  long nx = 0, ny = 0;        // cells read (after the crop)
+  std::vector<double> z;      // nx * ny heights [m], south row first; NaN: nodata
+  long nodata_cells = 0;
+  std::string driver;         // GDAL's short name: AAIGrid or GTiff
+  std::string crs_name;       // e.g. "WGS 84 / UTM zone 13N"; empty when the file states none
+  std::string crs_wkt;
+  std::string checksum;       // FNV-1a 64 of the file's bytes, hex
+  long raster_nx = 0, raster_ny = 0;  // the whole raster's size, before the crop
+};
+
+// Throws Error(input) naming the file and the reason: missing, not a raster GDAL reads,
+// rotated, every cell nodata, or a window outside the raster.
+DemRaster read_dem_raster(const std::filesystem::path& file, const RasterWindow& window = {});
+
+}  // namespace sphfdem

@@ -1,0 +1,203 @@
+// Terrain: DEM rasters read through GDAL (ESRI ASCII grids and GeoTIFF) into heights at the
+// cell centres, south row first; the height field's bilinear surface and normal; bad rasters
+// refused with the file and the reason; particles held by the height field as by a surface.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+#include <gdal_priv.h>
+#include <ogr_spatialref.h>
+
+#include "contact/particle_surface.hpp"
+#include "core/error.hpp"
+#include "geometry/height_field.hpp"
+#include "io/dem_raster.hpp"
+#include "test_support.hpp"
+
+namespace sphfdem {
+namespace {
+
+// 4 columns x 3 rows, 10 m cells, lower-left corner (1000, 2000): centres at x = 1005 ... 1035,
+// y = 2005 ... 2025. Heights z = 0.1 x + 0.2 y - 400 at the centres, so that a bilinear read is
+// exact; the north-east cell is nodata.
+std::string plane_asc() {
+  std::string text = "ncols 4\nnrows 3\nxllcorner 1000\nyllcorner 2000\ncellsize 10\nNODATA_value -9999\n";
+  for (int row = 0; row < 3; ++row) {  // north first, as the format stores it
+    const double y = 2025.0 - 10.0 * row;
+    for (int col = 0; col < 4; ++col) {
+      const double x = 1005.0 + 10.0 * col;
+      char b[32];
+      std::snprintf(b, sizeof b, "%s%.6f", col ? " " : "", row == 0 && col == 3 ? -9999.0 : 0.1 * x + 0.2 * y - 400.0);
+      text += b;
+    }
+    text += "\n";
+  }
+  return text;
+}
+
+TEST(DemRaster, ReadsAnEsriAsciiGridAtCellCentresSouthRowFirst) {
+  test::TempDir dir("asc");
+  test::write_file(dir / "plane.asc", plane_asc());
+  const DemRaster r = read_dem_raster(dir / "plane.asc");
+  EXPECT_EQ(r.driver, "AAIGrid");
+  EXPECT_EQ(r.nx, 4);
+  EXPECT_EQ(r.ny, 3);
+  EXPECT_DOUBLE_EQ(r.x0, 1005.0);
+  EXPECT_DOUBLE_EQ(r.y0, 2005.0);
+  EXPECT_DOUBLE_EQ(r.dx, 10.0);
+  EXPECT_DOUBLE_EQ(r.dy, 10.0);
+  EXPECT_EQ(r.nodata_cells, 1);
+  for (long j = 0; j < r.ny; ++j)
+    for (long i = 0; i < r.nx; ++i) {
+      const double z = r.z[static_cast<std::size_t>(j * r.nx + i)];
+      if (i == 3 && j == 2) {
+        EXPECT_TRUE(std::isnan(z));
+        continue;
+      }
+      EXPECT_NEAR(z, 0.1 * (r.x0 + 10.0 * i) + 0.2 * (r.y0 + 10.0 * j) - 400.0, 1e-9) << i << " " << j;
+    }
+  EXPECT_EQ(r.checksum.size(), 16u);
+  EXPECT_TRUE(r.crs_name.empty());  // an .asc without a .prj states no CRS
+}
+
+TEST(DemRaster, CropsToTheCellsWhoseCentresLieInTheWindow) {
+  test::TempDir dir("crop");
+  test::write_file(dir / "plane.asc", plane_asc());
+  const DemRaster r = read_dem_raster(dir / "plane.asc", {true, 1010.0, 1030.0, 2000.0, 2020.0});
+  EXPECT_EQ(r.nx, 2);  // centres 1015 and 1025
+  EXPECT_EQ(r.ny, 2);  // centres 2005 and 2015
+  EXPECT_DOUBLE_EQ(r.x0, 1015.0);
+  EXPECT_DOUBLE_EQ(r.y0, 2005.0);
+  EXPECT_NEAR(r.z[0], 0.1 * 1015.0 + 0.2 * 2005.0 - 400.0, 1e-9);
+  EXPECT_EQ(r.raster_nx, 4);
+  EXPECT_EQ(r.nodata_cells, 0);
+}
+
+TEST(DemRaster, ReadsAGeoTiffWithItsCrs) {
+  test::TempDir dir("tif");
+  const auto file = dir / "plane.tif";
+  {
+    GDALAllRegister();
+    GDALDriver* gtiff = GetGDALDriverManager()->GetDriverByName("GTiff");
+    ASSERT_NE(gtiff, nullptr);
+    GDALDataset* ds = gtiff->Create(file.c_str(), 3, 2, 1, GDT_Float32, nullptr);
+    ASSERT_NE(ds, nullptr);
+    double gt[6] = {641500.0, 5.0, 0.0, 2159000.0, 0.0, -5.0};
+    ds->SetGeoTransform(gt);
+    OGRSpatialReference srs;
+    ASSERT_EQ(srs.importFromEPSG(32613), OGRERR_NONE);
+    ds->SetSpatialRef(&srs);
+    float values[6] = {1, 2, 3, 4, 5, 6};  // north row 1 2 3, south row 4 5 6
+    ASSERT_EQ(ds->GetRasterBand(1)->RasterIO(GF_Write, 0, 0, 3, 2, values, 3, 2, GDT_Float32, 0, 0, nullptr), CE_None);
+    GDALClose(ds);
+  }
+  const DemRaster r = read_dem_raster(file);
+  EXPECT_EQ(r.driver, "GTiff");
+  EXPECT_EQ(r.crs_name, "WGS 84 / UTM zone 13N");
+  EXPECT_NE(r.crs_wkt.find("32613"), std::string::npos);
+  EXPECT_DOUBLE_EQ(r.x0, 641502.5);
+  EXPECT_DOUBLE_EQ(r.y0, 2159000.0 - 7.5);
+  ASSERT_EQ(r.z.size(), 6u);
+  EXPECT_EQ(r.z[0], 4.0);  // south-west first
+  EXPECT_EQ(r.z[5], 3.0);
+}
+
+// A real DEM: the TITAN2D project's 5 m Colima GeoTIFF (examples/data/colima_dem_5m, with its
+// licence), whose README states its size, tie point, CRS and elevation range.
+TEST(DemRaster, ReadsTheRealColimaGeoTiff) {
+  const DemRaster r = read_dem_raster(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "examples/data/colima_dem_5m/titan2d_colimafinemini_5m.tif");
+  EXPECT_EQ(r.driver, "GTiff");
+  EXPECT_EQ(r.nx, 900);
+  EXPECT_EQ(r.ny, 900);
+  EXPECT_DOUBLE_EQ(r.dx, 5.0);
+  EXPECT_DOUBLE_EQ(r.x0, 641502.5);
+  EXPECT_DOUBLE_EQ(r.y0, 2159000.0 - 900 * 5.0 + 2.5);
+  EXPECT_EQ(r.crs_name, "WGS 84 / UTM zone 13N");
+  EXPECT_EQ(r.nodata_cells, 0);
+  double lo = INFINITY, hi = -INFINITY;
+  for (double z : r.z) lo = std::min(lo, z), hi = std::max(hi, z);
+  EXPECT_NEAR(lo, 1807.66, 0.01);
+  EXPECT_NEAR(hi, 3870.94, 0.01);
+}
+
+void expect_input_error(const std::filesystem::path& file, const RasterWindow& w, const std::string& reason) {
+  try {
+    read_dem_raster(file, w);
+    ADD_FAILURE() << "no error for " << file;
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input);
+    const std::string m = e.what();
+    EXPECT_NE(m.find(file.filename().string()), std::string::npos) << m;
+    EXPECT_NE(m.find(reason), std::string::npos) << m;
+  }
+}
+
+TEST(DemRaster, BadRastersNameTheFileAndTheReason) {
+  test::TempDir dir("bad");
+  expect_input_error(dir / "missing.asc", {}, "no such file");
+  test::write_file(dir / "text.asc", "these are not heights\n");
+  expect_input_error(dir / "text.asc", {}, "not a raster GDAL can read");
+  test::write_file(dir / "empty.asc", "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 5\nNODATA_value -1\n-1 -1\n-1 -1\n");
+  expect_input_error(dir / "empty.asc", {}, "every cell");
+  test::write_file(dir / "plane.asc", plane_asc());
+  expect_input_error(dir / "plane.asc", {true, 0.0, 100.0, 0.0, 100.0}, "the window");
+}
+
+HeightField plane_field(double slope_x, double slope_y) {
+  HeightField f;
+  f.x0 = -10.0, f.y0 = -5.0, f.dx = 2.0, f.dy = 2.5, f.nx = 11, f.ny = 5;
+  for (long j = 0; j < f.ny; ++j)
+    for (long i = 0; i < f.nx; ++i) f.z.push_back(slope_x * (f.x0 + f.dx * i) + slope_y * (f.y0 + f.dy * j) + 3.0);
+  return f;
+}
+
+TEST(HeightField, BilinearIsExactOnAPlaneWithItsNormal) {
+  const HeightField f = plane_field(0.3, -0.1);
+  TerrainPoint p;
+  ASSERT_TRUE(terrain_below(f, 1.234, 0.567, p));
+  EXPECT_NEAR(p.z, 0.3 * 1.234 - 0.1 * 0.567 + 3.0, 1e-12);
+  const Vec3 n = Vec3(-0.3, 0.1, 1.0).normalized();
+  EXPECT_NEAR((p.normal - n).norm(), 0.0, 1e-12);
+  ASSERT_TRUE(terrain_below(f, f.x_max(), f.y_max(), p));  // the far corner belongs to the last cell
+  EXPECT_FALSE(terrain_below(f, f.x_max() + 1e-9, 0.0, p));
+  EXPECT_FALSE(terrain_below(f, 0.0, f.y0 - 1e-9, p));
+  HeightField holed = f;
+  holed.z[static_cast<std::size_t>(2 * f.nx + 5)] = NAN;
+  EXPECT_FALSE(terrain_below(holed, f.x0 + 5.5 * f.dx, f.y0 + 2.5 * f.dy, p));
+  EXPECT_TRUE(terrain_below(holed, f.x0 + 7.5 * f.dx, f.y0 + 2.5 * f.dy, p));
+}
+
+// A particle a little inside the contact thickness over a tilted height field feels k d along
+// the plane's normal, as over the same plane given as triangles.
+TEST(HeightField, ContactPushesAlongTheNormalAsTheSamePlaneAsTriangles) {
+  const HeightField f = plane_field(std::tan(10.0 * M_PI / 180.0), 0.0);
+  const double thickness = 0.1, k = 1e6, gap = 0.04;
+  const Vec3 n = Vec3(-std::tan(10.0 * M_PI / 180.0), 0.0, 1.0).normalized();
+  TerrainPoint below;
+  ASSERT_TRUE(terrain_below(f, 0.3, 0.2, below));
+  const Vec3 p = Vec3(0.3, 0.2, below.z) + gap * n;  // gap along the normal from a point of the plane
+  const double px = p.x(), py = p.y(), pz = p.z();
+  auto push = [&](ContactSurface s) {
+    s.stiffness = k;
+    ParticleSurfaceContact c({s}, thickness);
+    double ax = 0, ay = 0, az = 0;
+    const double m = 1.0, zero = 0.0;
+    c.normal_forces(1, &px, &py, &pz, &zero, &zero, &zero, &m, &ax, &ay, &az);
+    return Vec3(ax, ay, az);
+  };
+  ContactSurface terrain;
+  terrain.name = "terrain";
+  terrain.height = f;
+  ContactSurface mesh;
+  mesh.name = "mesh";
+  mesh.mesh = height_field_mesh(f);
+  const Vec3 a = push(terrain), b = push(mesh);
+  EXPECT_NEAR((a.normalized() - n).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(a.norm(), k * (thickness - gap), 1e-6);
+  EXPECT_NEAR((a - b).norm(), 0.0, 1e-6 * a.norm());
+}
+
+}  // namespace
+}  // namespace sphfdem
