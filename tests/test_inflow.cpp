@@ -113,5 +113,41 @@ TEST(Inflow, PeakAboveTheRectanglesCapacityIsRejected) {
   }
 }
 
+// Particles that cross a closed side of the domain leave the run: at every row the particles
+// in the domain plus those removed are the ones it started with, the removed mass is their
+// mass, and the energy budget, with the energy they carried out booked, stays closed.
+TEST(Outflow, ParticlesLeavingTheDomainAreRemovedAndBooked) {
+  const std::string scene =
+      "[run]\nend_time = 0.1\nthreads = 1\n[output]\nseries_interval = 0.01\nsnapshot_interval = 0.0\n"
+      "[material]\neos = \"tait\"\nreference_density = 1000.0\nsound_speed = 20.0\nrheology = \"newtonian\"\n"
+      "dynamic_viscosity = 0.01\n[sph]\ndp = 0.02\nbody_acceleration = [0.0, 0.0, -9.81]\n"
+      "[domain]\nmin = [0.0, 0.0, -0.1]\nmax = [0.3, 0.2, 0.3]\n"
+      "[[fluid_box]]\nmin = [0.1, 0.0, 0.0]\nmax = [0.3, 0.2, 0.1]\nvelocity = [2.0, 0.0, 0.0]\n"
+      "[[surface]]\nname = \"floor\"\nkind = \"rectangle\"\ncorner = [-1.0, -1.0, 0.0]\nedge1 = [3.0, 0.0, 0.0]\n"
+      "edge2 = [0.0, 3.0, 0.0]\n";
+  test::TempDir dir("outflow");
+  RunOptions o;
+  o.quiet = true;
+  o.threads = 1;
+  o.out_dir = dir.path();
+  const RunSummary s = run_scene(read_scene_string(scene, "outflow.toml"), o);
+  const CsvTable t = read_csv(dir / "series.csv");
+  const auto in = t.values("fluid_particles"), out = t.values("removed_particles"), mass = t.values("removed_mass [kg]");
+  const double m = 1000.0 * 0.02 * 0.02 * 0.02, n0 = in.front();
+  EXPECT_EQ(n0, 500.0);
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    EXPECT_EQ(in[k] + out[k], n0) << k;
+    EXPECT_NEAR(mass[k], out[k] * m, 1e-12 * n0 * m) << k;
+  }
+  EXPECT_GT(out.back(), 0.5 * n0);  // at 2 m/s the block is past x = 0.3 m within 0.1 s
+  EXPECT_EQ(s.record["removed_particles"], out.back());
+  const auto imbalance = t.values("energy_imbalance [J]");
+  const double scale = t.values("energy_scale [J]").back();
+  EXPECT_GT(t.values("outflow_energy [J]").back(), 0.0);
+  double worst = 0.0;
+  for (double v : imbalance) worst = std::max(worst, std::fabs(v));
+  EXPECT_LT(worst / scale, 1e-3) << "worst imbalance " << worst << " J of " << scale << " J";
+}
+
 }  // namespace
 }  // namespace sphfdem

@@ -74,6 +74,8 @@ class ParticleSurfaceContact {
 
   // Follows the fluid particles' reordering (order[i] is the old index of new particle i).
   void permute(const std::vector<std::uint32_t>& order, std::size_t fluid);
+  // Follows the removal of the fluid particles i with gone[i] != 0 (one flag per fluid particle).
+  void remove_particles(const std::vector<char>& gone);
 
   std::size_t surfaces() const { return surfaces_.size(); }
   const ContactSurface& surface(std::size_t s) const { return surfaces_[s]; }

@@ -15,13 +15,14 @@ class FlowObserver final : public SeriesObserver {
   void columns(std::vector<std::string>& c) const override {
     for (const char* name : {"time [s]", "dt [s]", "kinetic_energy [J]", "max_speed [m/s]", "mean_vx [m/s]",
                              "viscous_power [W]", "viscous_dissipation [J]", "fluid_particles", "inflow_volume [m^3]",
-                             "released_volume [m^3]"})
+                             "released_volume [m^3]", "removed_particles", "removed_mass [kg]"})
       c.push_back(name);
   }
   void values(const SeriesRow& r, std::vector<double>& v) override {
     const SphDiagnostics& d = r.flow;
     v.insert(v.end(), {r.t, r.dt, d.kinetic_energy, d.max_speed, d.mean_vx, d.viscous_power, dissipated_,
-                       static_cast<double>(sph_.particles().fluid), sph_.inflow_volume(r.t), sph_.released_volume()});
+                       static_cast<double>(sph_.particles().fluid), sph_.inflow_volume(r.t), sph_.released_volume(),
+                       static_cast<double>(sph_.removed_particles()), sph_.removed_mass()});
   }
   void after_step(double dt) override {
     const double power = sph_.viscous_power();
@@ -121,7 +122,7 @@ class BudgetObserver final : public SeriesObserver {
     for (const char* name : {"fluid_kinetic [J]", "fluid_potential [J]", "fluid_internal [J]", "contact_springs [J]",
                              "viscous_dissipation_discrete [J]", "artificial_viscosity_dissipation [J]",
                              "density_diffusion_work [J]", "boundary_work [J]", "dashpot_dissipation [J]",
-                             "inflow_work [J]", "energy_imbalance [J]", "energy_scale [J]"})
+                             "inflow_work [J]", "outflow_energy [J]", "energy_imbalance [J]", "energy_scale [J]"})
       c.push_back(name);
   }
   void values(const SeriesRow& r, std::vector<double>& v) override {
@@ -135,7 +136,7 @@ class BudgetObserver final : public SeriesObserver {
     }
     scale_ = std::max(scale_, moved);
     v.insert(v.end(), {E.kinetic, E.potential, E.internal, E.contact_springs, -viscous_, -artificial_, diffusion_,
-                       boundary_, dashpot_, sph_.inflow_work(), imbalance, scale_});
+                       boundary_, dashpot_, sph_.inflow_work(), sph_.removed_energy(), imbalance, scale_});
   }
   void after_step(double dt) override {
     const SphEnergy E = sph_.energy(false);
@@ -153,7 +154,8 @@ class BudgetObserver final : public SeriesObserver {
   std::vector<double> budget_terms(const SphEnergy& E, const std::array<double, 4>& se) const {
     const double friction = sph_.surface_contact() ? sph_.surface_contact()->frictional_work() : 0.0;
     return std::vector<double>{E.kinetic, E.potential, E.internal, E.contact_springs, se[0], se[1], se[2], se[3],
-                               -viscous_, -artificial_, -diffusion_, -boundary_, dashpot_, friction, -sph_.inflow_work()};
+                               -viscous_, -artificial_, -diffusion_, -boundary_, dashpot_, friction, -sph_.inflow_work(),
+                               sph_.removed_energy()};
   }
   SphSystem& sph_;
   SphEnergy power_before_;

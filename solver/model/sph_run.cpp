@@ -4,6 +4,7 @@
 // model/series_observers.hpp.
 #include "model/sph_run.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -30,8 +31,10 @@ namespace {
 // The state hash: every particle's hashed fields (particle_fields()), in id order so that
 // memory order cannot matter; the structure's displacement and velocity; the step count.
 std::string sph_state_hash(const ParticleArrays& P, const CoupledStepper& stepper, long step) {
+  // Indices in ascending id (ids have gaps once particles have left the domain).
   std::vector<std::int64_t> by_id(P.size());
-  for (std::size_t i = 0; i < P.size(); ++i) by_id[static_cast<std::size_t>(P.id[i])] = static_cast<std::int64_t>(i);
+  for (std::size_t i = 0; i < P.size(); ++i) by_id[i] = static_cast<std::int64_t>(i);
+  std::sort(by_id.begin(), by_id.end(), [&](std::int64_t a, std::int64_t b) { return P.id[a] < P.id[b]; });
   std::vector<const std::vector<double>*> hashed;  // the fields marked for the hash, in list order
   for (const auto& f : particle_fields())
     if (f.use & field_hash) hashed.push_back(&(P.*f.member));
@@ -68,7 +71,10 @@ class SphSceneStepper final : public SceneStepper {
   bool fixed_step() const override { return false; }
   double first_step() override { return stepper_.first_step(); }
   double next_step() override { return stepper_.next_step(); }
-  void advance(double t, double dt, double t_next) override { step_failure_ = stepper_.step(t, dt, t_next); }
+  void advance(double t, double dt, double t_next) override {
+    step_failure_ = stepper_.step(t, dt, t_next);
+    sph_.remove_outside();  // particles beyond a closed side of the domain leave the run
+  }
   // The structure finite and within its limit, the implicit solve converged, every fluid
   // particle finite, within the density band and admissible.
   std::string health() override {
@@ -192,6 +198,8 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   summary.out_dir = options.out_dir;
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   nlohmann::json fields = {{"fluid_particles", P.fluid},
+              {"removed_particles", sph.removed_particles()},
+              {"removed_mass", sph.removed_mass()},
               {"wall_particles", P.wall},
               {"smoothing_length", sph.smoothing_length()},
               {"neighbour_pairs", sph.pair_evaluations()},

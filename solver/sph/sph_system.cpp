@@ -462,6 +462,42 @@ void SphSystem::drift(double dt) {
   }
 }
 
+std::size_t SphSystem::remove_outside() {
+  ParticleArrays& P = p_;
+  const std::size_t nf = P.fluid;
+  const Real3 lo = domain_.min, hi = domain_.max;
+  const Bool3 per = domain_.periodic;
+  const double* pos[3] = {P.x.data(), P.y.data(), P.z.data()};
+  std::size_t out = 0;
+  gone_.assign(nf, 0);
+  for (std::size_t i = 0; i < nf; ++i) {
+    bool outside = false;
+    for (int a = 0; a < 3; ++a) outside = outside || (!per[a] && (pos[a][i] < lo[a] || pos[a][i] > hi[a]));
+    if (!outside) continue;
+    gone_[i] = 1;
+    ++out;
+    // Booked in particle order: a fixed order, whatever the thread count.
+    removed_mass_ += P.mass[i];
+    removed_energy_ += 0.5 * P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]) -
+                       P.mass[i] * (body_[0] * P.x[i] + body_[1] * P.y[i] + body_[2] * P.z[i]) +
+                       P.mass[i] * eos().stored_energy(P.rho[i], P.e[i]);
+  }
+  if (out == 0) return 0;
+  // The per-fluid arrays that outlive the rates follow the particles: the contact records
+  // (friction of the next kicks) and the budget's powers (integrated after the step).
+  if (contact_) contact_->remove_particles(gone_);
+  for (auto* v : {&work_.power_visc, &work_.power_av, &work_.power_delta, &work_.power_wall}) {
+    if (v->size() != nf) continue;
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < nf; ++i)
+      if (!gone_[i]) (*v)[k++] = (*v)[i];
+    v->resize(k);
+  }
+  P.remove_fluid(gone_);
+  removed_ += out;
+  return out;
+}
+
 void SphSystem::reorder() {
   // Permute into cell order within the fluid and the wall blocks; ids travel along.
   grid_.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.size());

@@ -81,6 +81,13 @@ class SphSystem {
   void reorder();         // permute arrays into grid-cell order (memory locality)
   // Releases the inflow particles due by time t; returns how many were added.
   std::size_t emit(double t);
+  // Fluid particles beyond the domain along a closed (not periodic) axis leave the run: they
+  // are removed, counted, and their mass and energy (kinetic, potential and stored, as in
+  // energy()) booked. Call after a step; returns how many left.
+  std::size_t remove_outside();
+  std::size_t removed_particles() const { return removed_; }
+  double removed_mass() const { return removed_mass_; }        // [kg]
+  double removed_energy() const { return removed_energy_; }    // [J], carried out of the domain
   // Volume released by the inflows by time t, by their hydrographs [m^3], and in particles.
   double inflow_volume(double t) const;
   double released_volume() const;
@@ -198,6 +205,9 @@ class SphSystem {
   std::int64_t carried_begin_ = 0, carried_end_ = 0;  // ids of the carried walls
   std::vector<double> wall_force_;                    // per wall particle (index - fluid), 3 each [N]
   std::vector<int> wall_group_;                       // per wall particle at the last rates, or -1
+  std::size_t removed_ = 0;                           // fluid particles that left the domain
+  double removed_mass_ = 0.0, removed_energy_ = 0.0;
+  std::vector<char> gone_;                            // scratch of remove_outside
 };
 
 }  // namespace sphfdem
