@@ -102,6 +102,7 @@ LoopResult run_loop(SceneStepper& stepper, const LoopParams& params, Progress& p
     if (final_step || (fixed ? snap_due : snap_dt > 0.0 && on_event && t < end)) stepper.snapshot(step, t);
     if (fixed && snap_due) next_snap = next_event_after(t, snap_dt);
     if (!fixed && on_event && snap_due) ++next_snap;
+    stepper.end_of_step(step);
     progress.update(step, t, dt);
     result.steps = step;
     result.time = t;

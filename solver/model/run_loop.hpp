@@ -32,8 +32,12 @@ class SceneStepper {
   // Writes the state to keep after an unstable step and says which one it is ("last good
   // state (step 12) written"); its step and time are the run's end.
   virtual std::string keep_state_after_failure(long step, double t, long& kept_step, double& kept_time) = 0;
-  // After a sound step: observers, reordering, ... (dt: the step just taken).
+  // After a sound step, before its row and snapshot: the observers' integrals (dt: the step
+  // just taken).
   virtual void after_step(long step, double dt) = 0;
+  // After the step's row and snapshot, before the next step (e.g. reordering the particles,
+  // which must not change the order of the sums a row takes).
+  virtual void end_of_step(long /*step*/) {}
   virtual void series_row(double t, double dt) = 0;
   virtual void snapshot(long step, double t) = 0;
 };

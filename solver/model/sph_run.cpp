@@ -90,9 +90,12 @@ class SphSceneStepper final : public SceneStepper {
     snapshot(step, t);
     return "state at this step written";
   }
-  void after_step(long step, double dt) override {
+  void after_step(long, double dt) override {
     for (const auto& o : observers_) o->after_step(dt);
-    // Reordering permutes every per-particle array, rates included, so nothing is recomputed.
+  }
+  // Reordering permutes every per-particle array, rates included, so nothing is recomputed; it
+  // comes after the row, whose sums run in particle order.
+  void end_of_step(long step) override {
     if (scene_.sph->reorder_interval > 0 && step % scene_.sph->reorder_interval == 0) sph_.reorder();
   }
   void series_row(double t, double dt) override {
