@@ -3,7 +3,7 @@
 // (Eq. 13-20, sph/fluid_eos.hpp) and a viscosity that follows the shear rate (Eq. 21: Bingham,
 // Herschel-Bulkley or Newtonian, sph/rheology.hpp). Its pair term is Morris et al. 1997's
 // laminar viscosity with the particles' (or the pair's) viscosity; its stable step the viscous
-// diffusion bound dt <= f h^2 rho / mu (Morris et al. 1997, Eq. 8 there). It owns no state
+// diffusion bound dt <= f h^2 rho / mu (Morris et al. 1997). It owns no state
 // beyond the common fields (viscosity and shear rate are common: any viscous law has them).
 #include <algorithm>
 
