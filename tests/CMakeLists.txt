@@ -64,7 +64,7 @@ add_test(NAME cli_bad_terrain_exit_2
 add_test(NAME cli_terrain_run
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_CURRENT_SOURCE_DIR}/data/terrain_block.toml;--set;run.end_time=0.01;--out;${CLI_OUT}/terrain"
           -DEXIT=0 "-DCONTAINS=# terrain: ;plane_10deg.asc (AAIGrid), 21 x 9 cells of 0.1 x 0.1 m;checksum;state hash"
-          "-DPRESENT=${CLI_OUT}/terrain/run.json" "-DCLEAN=${CLI_OUT}/terrain" -P ${CLI_SCRIPT})
+          "-DPRESENT=${CLI_OUT}/terrain/run.json;${CLI_OUT}/terrain/terrain/snapshots.xdmf" "-DCLEAN=${CLI_OUT}/terrain" -P ${CLI_SCRIPT})
 set_tests_properties(cli_bad_terrain_exit_2 cli_terrain_run PROPERTIES LABELS unit)
 add_test(NAME cli_missing_scene_exit_2
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;no_such_scene.toml;--out;${CLI_OUT}/missing"

@@ -15,6 +15,7 @@
 #include "core/state_hash.hpp"
 #include "core/threads.hpp"
 #include "fdem/fdem_system.hpp"
+#include "geometry/height_field.hpp"
 #include "io/csv_series.hpp"
 #include "io/hdf5_snapshot.hpp"
 #include "io/json_file.hpp"
@@ -110,6 +111,7 @@ class SphSceneStepper final : public SceneStepper {
   void snapshot(long n, double t) override {
     if (!snapshots_) return;
     snapshots_->write(n, t, sph_.mesh_fields());
+    if (n == 0) write_terrain();
     const FdemSystem* structure = stepper_.structure();
     if (!structure) return;
     const auto& su = stepper_.structure_displacement();
@@ -125,6 +127,29 @@ class SphSceneStepper final : public SceneStepper {
   bool writes_snapshots() const { return snapshots_ != nullptr; }
 
  private:
+  // The [terrain], once, as a triangle surface with its elevation, so that ParaView shows the
+  // flow over its ground (terrain/snapshots.xdmf).
+  void write_terrain() {
+    const ParticleSurfaceContact* contact = sph_.surface_contact();
+    if (!contact) return;
+    for (std::size_t k = 0; k < contact->surfaces(); ++k) {
+      const HeightField& f = contact->surface(k).height;
+      if (f.nx == 0) continue;
+      const TriangleMesh tm = height_field_mesh(f);
+      MeshFields m;
+      m.topology = "Triangle";
+      m.nodes_per_cell = 3;
+      std::vector<double> elevation;
+      for (const Vec3& v : tm.vertices) {
+        m.positions.insert(m.positions.end(), {v.x(), v.y(), v.z()});
+        elevation.push_back(v.z());
+      }
+      for (const auto& t : tm.triangles) m.cells.insert(m.cells.end(), {t[0], t[1], t[2]});
+      m.node_fields.push_back({"elevation", std::move(elevation)});
+      SnapshotWriter(out_dir_ / contact->surface(k).name).write(0, 0.0, m);
+    }
+  }
+
   const Scene& scene_;
   SphSystem& sph_;
   CoupledStepper& stepper_;
