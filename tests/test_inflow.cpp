@@ -65,13 +65,14 @@ TEST(Inflow, RunReleasesTheHydrographVolumeAtEveryOutputTime) {
   (void)run_scene(scene, o);
   const CsvTable t = read_csv(dir / "run" / "series.csv");
   const auto wanted = t.values("inflow_volume [m^3]"), released = t.values("released_volume [m^3]");
-  const auto count = t.values("fluid_particles");
+  const auto count = t.values("fluid_particles"), removed = t.values("removed_particles");
   const double vp = 1e-6;
   ASSERT_GT(t.rows.size(), 40u);
   for (std::size_t r = 0; r < t.rows.size(); ++r) {
     EXPECT_LE(released[r], wanted[r] + 1e-15) << "row " << r;
     EXPECT_LT(wanted[r] - released[r], vp) << "row " << r;
-    EXPECT_NEAR(count[r] * vp, released[r], 1e-15);
+    // Released = in the domain + removed (issue 18's mass check), to round-off.
+    EXPECT_NEAR((count[r] + removed[r]) * vp, released[r], 1e-15) << "row " << r;
   }
   EXPECT_NEAR(released.back(), 1e-3, vp);  // all of it, by the end
 }
