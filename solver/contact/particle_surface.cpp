@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/erase_flagged.hpp"
 #include "core/error.hpp"
 #include "core/fixed_order_sum.hpp"
 
@@ -214,12 +215,7 @@ void ParticleSurfaceContact::friction(std::size_t n, double dt, const double* ma
   frictional_work_ += pairwise_sum(work_);
 }
 
-void ParticleSurfaceContact::remove_particles(const std::vector<char>& gone) {
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < records_.size(); ++i)
-    if (i >= gone.size() || !gone[i]) records_[k++] = records_[i];
-  records_.resize(k);
-}
+void ParticleSurfaceContact::remove_particles(const std::vector<char>& gone) { erase_flagged(records_, gone); }
 
 void ParticleSurfaceContact::permute(const std::vector<std::uint32_t>& order, std::size_t fluid) {
   if (records_.empty()) return;

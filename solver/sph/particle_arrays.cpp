@@ -1,5 +1,6 @@
 #include "sph/particle_arrays.hpp"
 
+#include "core/erase_flagged.hpp"
 #include "core/error.hpp"
 
 namespace sphfdem {
@@ -90,26 +91,9 @@ void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vecto
 
 std::size_t ParticleArrays::remove_fluid(const std::vector<char>& gone) {
   SPHFDEM_VERIFY(gone.size() == fluid, "remove_fluid: one flag per fluid particle");
-  const std::size_t n = size();
-  // The destination of every kept particle: kept fluid in order, then every wall.
-  std::size_t kept = 0;
-  std::vector<std::size_t> to(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (i < fluid && gone[i]) {
-      to[i] = n;
-      continue;
-    }
-    to[i] = kept++;
-  }
-  const std::size_t removed = n - kept;
-  for_each_array([&](std::vector<double>& v, double) {
-    for (std::size_t i = 0; i < n; ++i)
-      if (to[i] < n) v[to[i]] = v[i];  // to[i] <= i: a forward copy is safe
-    v.resize(kept);
-  });
-  for (std::size_t i = 0; i < n; ++i)
-    if (to[i] < n) id[to[i]] = id[i];
-  id.resize(kept);
+  // Kept fluid in order, then every wall (gone covers the fluid block only).
+  for_each_array([&](std::vector<double>& v, double) { erase_flagged(v, gone); });
+  const std::size_t removed = erase_flagged(id, gone);
   fluid -= removed;
   return removed;
 }

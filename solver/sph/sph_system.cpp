@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/erase_flagged.hpp"
 #include "core/error.hpp"
 #include "core/fixed_order_sum.hpp"
 
@@ -103,9 +104,9 @@ SphEnergy SphSystem::energy(bool states) const {
     std::vector<double>&ke = diag_[1], &pe = diag_[2], &u = diag_[3];
     ke.resize(nf), pe.resize(nf), u.resize(nf);
     for (std::size_t i = 0; i < nf; ++i) {
-      ke[i] = 0.5 * P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]);
-      pe[i] = -P.mass[i] * (body_[0] * P.x[i] + body_[1] * P.y[i] + body_[2] * P.z[i]);
-      u[i] = P.mass[i] * eos().stored_energy(P.rho[i], P.e[i]);
+      ke[i] = kinetic_energy(i);
+      pe[i] = potential_energy(i);
+      u[i] = stored_energy(i);
     }
     E.kinetic = pairwise_sum(ke);
     E.potential = pairwise_sum(pe);
@@ -467,32 +468,32 @@ std::size_t SphSystem::remove_outside() {
   const std::size_t nf = P.fluid;
   const Real3 lo = domain_.min, hi = domain_.max;
   const Bool3 per = domain_.periodic;
+  if (per[0] && per[1] && per[2]) return 0;  // no closed side to leave through
   const double* pos[3] = {P.x.data(), P.y.data(), P.z.data()};
+  auto outside = [&](std::size_t i) {
+    bool o = false;
+    for (int a = 0; a < 3; ++a) o = o || (!per[a] && (pos[a][i] < lo[a] || pos[a][i] > hi[a]));
+    return o;
+  };
+  // A read-only scan first: most steps nothing leaves, and then nothing is written.
+  std::size_t first = 0;
+  while (first < nf && !outside(first)) ++first;
+  if (first == nf) return 0;
   std::size_t out = 0;
   gone_.assign(nf, 0);
-  for (std::size_t i = 0; i < nf; ++i) {
-    bool outside = false;
-    for (int a = 0; a < 3; ++a) outside = outside || (!per[a] && (pos[a][i] < lo[a] || pos[a][i] > hi[a]));
-    if (!outside) continue;
+  for (std::size_t i = first; i < nf; ++i) {
+    if (!outside(i)) continue;
     gone_[i] = 1;
     ++out;
-    // Booked in particle order: a fixed order, whatever the thread count.
+    // Booked in particle order (a fixed order, whatever the thread count), as energy() sums them.
     removed_mass_ += P.mass[i];
-    removed_energy_ += 0.5 * P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]) -
-                       P.mass[i] * (body_[0] * P.x[i] + body_[1] * P.y[i] + body_[2] * P.z[i]) +
-                       P.mass[i] * eos().stored_energy(P.rho[i], P.e[i]);
+    removed_energy_ += kinetic_energy(i) + potential_energy(i) + stored_energy(i);
   }
-  if (out == 0) return 0;
   // The per-fluid arrays that outlive the rates follow the particles: the contact records
   // (friction of the next kicks) and the budget's powers (integrated after the step).
   if (contact_) contact_->remove_particles(gone_);
-  for (auto* v : {&work_.power_visc, &work_.power_av, &work_.power_delta, &work_.power_wall}) {
-    if (v->size() != nf) continue;
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < nf; ++i)
-      if (!gone_[i]) (*v)[k++] = (*v)[i];
-    v->resize(k);
-  }
+  for (auto* v : {&work_.power_visc, &work_.power_av, &work_.power_delta, &work_.power_wall})
+    if (v->size() == nf) erase_flagged(*v, gone_);
   P.remove_fluid(gone_);
   removed_ += out;
   return out;

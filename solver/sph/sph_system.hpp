@@ -161,6 +161,16 @@ class SphSystem {
  private:
   template <class K> void mirror_weights(const K& kernel);
   const FluidEos& eos() const { return flow_->eos(); }
+  // Fluid particle i's share of the energy terms [J]: 1/2 m v^2, -m g.x, m u(rho, e).
+  double kinetic_energy(std::size_t i) const {
+    const ParticleArrays& P = p_;
+    return 0.5 * P.mass[i] * (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]);
+  }
+  double potential_energy(std::size_t i) const {
+    const ParticleArrays& P = p_;
+    return -P.mass[i] * (body_[0] * P.x[i] + body_[1] * P.y[i] + body_[2] * P.z[i]);
+  }
+  double stored_energy(std::size_t i) const { return p_.mass[i] * eos().stored_energy(p_.rho[i], p_.e[i]); }
   // Has the material a laminar viscous term (Eq. 21, or a Newtonian mu > 0)?
   bool viscous_material() const { return flow_->viscous(); }
   template <class K> void rates(const K& kernel, const ViscoplasticFlow& material);
