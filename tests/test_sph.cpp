@@ -109,8 +109,8 @@ struct RandomCloud {
     Random rng(seed);
     for (std::size_t i = 0; i < n; ++i) x[i] = rng.uniform(0, 1), y[i] = rng.uniform(0, 0.8), z[i] = rng.uniform(0, 0.9);
   }
-  NeighbourGrid grid() const {
-    NeighbourGrid g(lo, hi, periodic, support);
+  NeighbourGrid grid(NeighbourGrid::Form form = NeighbourGrid::Form::automatic) const {
+    NeighbourGrid g(lo, hi, periodic, support, form);
     g.build(x.data(), y.data(), z.data(), x.size());
     return g;
   }
@@ -163,6 +163,59 @@ TEST(NeighbourGrid, VisitsNeighboursCellByCellThroughItsBuffer) {
     most = std::max(most, seen.size());
   }
   EXPECT_GT(most, 3u * 128u) << "the cloud should overflow the buffer several times";
+}
+
+// The sparse form (field-scale domains) must be the dense one in another layout: the same sorted
+// order, the same neighbours in the same order, the same answer to marked_near, also for points
+// outside the box (clamped to its edge cells) and for the marked subset.
+TEST(NeighbourGrid, SparseFormVisitsWhatTheDenseFormVisitsInItsOrder) {
+  const std::size_t n = 5000, marked = 1200;
+  RandomCloud cloud(23, n);
+  for (std::size_t i = 0; i < n; i += 97) cloud.y[i] = -0.3 + 1.4 * (i % 2);  // outside the closed y sides
+  NeighbourGrid dense(cloud.lo, cloud.hi, cloud.periodic, RandomCloud::support, NeighbourGrid::Form::dense);
+  NeighbourGrid sparse(cloud.lo, cloud.hi, cloud.periodic, RandomCloud::support, NeighbourGrid::Form::sparse);
+  ASSERT_FALSE(dense.sparse());
+  ASSERT_TRUE(sparse.sparse());
+  for (int rebuild = 0; rebuild < 2; ++rebuild) {  // a second build reuses the buffers
+    dense.build(cloud.x.data(), cloud.y.data(), cloud.z.data(), n, marked);
+    sparse.build(cloud.x.data(), cloud.y.data(), cloud.z.data(), n, marked);
+    EXPECT_EQ(dense.sorted(), sparse.sorted());
+    std::size_t near = 0;
+    for (std::size_t i = 0; i < n; i += 13) {
+      std::vector<std::uint32_t> a, b;
+      const double* x = cloud.x.data();
+      const double* y = cloud.y.data();
+      const double* z = cloud.z.data();
+      dense.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double, double, double, double) { a.push_back(j); });
+      sparse.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double, double, double, double) { b.push_back(j); });
+      EXPECT_EQ(a, b) << "particle " << i;
+      EXPECT_EQ(dense.marked_near(x[i], y[i], z[i]), sparse.marked_near(x[i], y[i], z[i])) << "particle " << i;
+      near += dense.marked_near(x[i], y[i], z[i]) ? 1 : 0;
+    }
+    // Points far from the few marked particles must say no as well: probe a coarse lattice.
+    std::size_t far = 0;
+    for (double px = -0.1; px < 1.1; px += 0.07)
+      for (double py = -0.1; py < 0.9; py += 0.07)
+        for (double pz = -0.1; pz < 1.0; pz += 0.07) {
+          EXPECT_EQ(dense.marked_near(px, py, pz), sparse.marked_near(px, py, pz));
+          far += dense.marked_near(px, py, pz) ? 0 : 1;
+        }
+    EXPECT_GT(near, 0u);
+    EXPECT_GT(far, 0u);
+    cloud.x.swap(cloud.z);  // another cloud for the second build (z fits in [0, 0.9] < 1)
+  }
+}
+
+// marked_near must see a lone marked particle from every cell of its stencil and no further.
+TEST(NeighbourGrid, SparseMarkedNearSeesALoneMarkedParticle) {
+  const Real3 lo{0, 0, 0}, hi{1, 1, 1};
+  std::vector<double> x = {0.5, 0.1, 0.9}, y = {0.5, 0.1, 0.9}, z = {0.5, 0.1, 0.9};
+  NeighbourGrid g(lo, hi, Bool3{false, false, false}, 0.1, NeighbourGrid::Form::sparse);
+  g.build(x.data(), y.data(), z.data(), 3, 1);
+  EXPECT_TRUE(g.marked_near(0.5, 0.5, 0.5));
+  EXPECT_TRUE(g.marked_near(0.59, 0.41, 0.55));
+  EXPECT_FALSE(g.marked_near(0.1, 0.1, 0.1));  // unmarked particles are not counted
+  EXPECT_FALSE(g.marked_near(0.8, 0.5, 0.5));
 }
 
 TEST(NeighbourGrid, MatchesBruteForceWithPeriodicWrap) {

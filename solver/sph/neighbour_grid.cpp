@@ -8,10 +8,16 @@
 namespace sphfdem {
 
 namespace {
-constexpr std::size_t max_cells = 1u << 27;  // 134M cells: a guard against a mistyped domain
-}
+// Up to 8M cells (64 MB of per-cell arrays) the grid is dense: clearing it each step costs less
+// than the sort of the sparse form. Beyond, sparse, up to 2^42 cells (a guard against a mistyped
+// domain: a linear index must fit the radix sort's 44 bits).
+constexpr std::size_t dense_cells = std::size_t{1} << 23;
+constexpr std::size_t max_cells = std::size_t{1} << 42;
+constexpr int radix_bits = 11, radix_passes = 4;  // 44 bits
+}  // namespace
 
-NeighbourGrid::NeighbourGrid(const Real3& min, const Real3& max, const Bool3& periodic, double support)
+NeighbourGrid::NeighbourGrid(const Real3& min, const Real3& max, const Bool3& periodic, double support,
+                             Form form)
     : min_(min), periodic_(periodic), support2_(support * support) {
   std::size_t total = 1;
   for (int a = 0; a < 3; ++a) {
@@ -31,10 +37,12 @@ NeighbourGrid::NeighbourGrid(const Real3& min, const Real3& max, const Bool3& pe
   }
   SPHFDEM_REQUIRE(input, total <= max_cells,
                   "the neighbour grid would need " << total << " cells; the [domain] is far larger than the particles need");
-  cell_start_.assign(total + 1, 0);
+  sparse_ = form == Form::sparse || (form == Form::automatic && total > dense_cells);
+  if (!sparse_) cell_start_.assign(total + 1, 0);
 }
 
 void NeighbourGrid::build(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked) {
+  if (sparse_) return build_sparse(x, y, z, n, n_marked);
   cell_of_.resize(n);
   sorted_.resize(n);
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
@@ -49,6 +57,56 @@ void NeighbourGrid::build(const double* x, const double* y, const double* z, std
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t p = 0; p < n; ++p) sorted_[fill_[cell_of_[p]]++] = static_cast<std::uint32_t>(p);
+}
+
+void NeighbourGrid::build_sparse(const double* x, const double* y, const double* z, std::size_t n,
+                                std::size_t n_marked) {
+  key_.resize(n);
+  for (std::size_t p = 0; p < n; ++p)
+    key_[p] = (static_cast<std::uint64_t>(cell_coord(z[p], 2)) * n_[1] + cell_coord(y[p], 1)) * n_[0] +
+              cell_coord(x[p], 0);
+  // LSD radix sort of the indices by key: stable, so a cell's particles stay in index order,
+  // the counting sort's order of the dense form.
+  sorted_.resize(n);
+  radix_index_.resize(n);
+  for (std::size_t p = 0; p < n; ++p) sorted_[p] = static_cast<std::uint32_t>(p);
+  std::array<std::uint32_t, (1u << radix_bits) + 1> count{};
+  for (int pass = 0; pass < radix_passes; ++pass) {
+    const int shift = pass * radix_bits;
+    const std::uint64_t mask = (std::uint64_t{1} << radix_bits) - 1;
+    count.fill(0);
+    for (std::size_t p = 0; p < n; ++p) ++count[((key_[sorted_[p]] >> shift) & mask) + 1];
+    if (count[1] == n) continue;  // every key has this digit 0: the order stands
+    for (std::size_t d = 1; d < count.size(); ++d) count[d] += count[d - 1];
+    for (std::size_t p = 0; p < n; ++p) radix_index_[count[(key_[sorted_[p]] >> shift) & mask]++] = sorted_[p];
+    sorted_.swap(radix_index_);
+  }
+  sorted_key_.resize(n);
+  for (std::size_t s = 0; s < n; ++s) sorted_key_[s] = key_[sorted_[s]];
+  marked_key_.assign(key_.begin(), key_.begin() + static_cast<std::ptrdiff_t>(std::min(n_marked, n)));
+  std::sort(marked_key_.begin(), marked_key_.end());
+}
+
+bool NeighbourGrid::marked_near_sparse(double px, double py, double pz) const {
+  // The stencil's x segments of each row, as for_each_neighbour finds them: any marked key in one?
+  const int c0 = cell_coord(px, 0);
+  int lo[2], hi[2], ns = 0;
+  for (int di = -reach; di <= reach; ++di) {
+    int i = c0 + di;
+    double sx = 0.0;
+    if (!wrap(i, sx, 0)) continue;
+    if (ns > 0 && hi[ns - 1] + 1 == i) hi[ns - 1] = i;
+    else lo[ns] = hi[ns] = i, ++ns;
+  }
+  bool found = false;
+  for_each_row(py, pz, [&](std::size_t row, double, double) {
+    for (int t = 0; t < ns && !found; ++t) {
+      const auto it = std::lower_bound(marked_key_.begin(), marked_key_.end(), static_cast<std::uint64_t>(row + lo[t]));
+      found = it != marked_key_.end() && *it < row + hi[t] + 1;
+    }
+    return !found;
+  });
+  return found;
 }
 
 }  // namespace sphfdem

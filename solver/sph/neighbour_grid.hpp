@@ -7,8 +7,18 @@
 // applied to the separation. Neighbours are visited in a fixed order — cells in z, y, x
 // order of offsets, then particles in counting-sort order — so every sum over neighbours is
 // the same on any thread count (DESIGN.md §4).
+//
+// A field-scale domain (a 2 km x 1 km basin with 500 m of relief, cells of 1.5 m) has 1e8-1e9
+// cells for 1e4-1e5 particles: an array per cell would cost more to clear each step than the
+// physics. Such a grid is sparse: the particles are sorted by their cell's linear index (a
+// stable radix sort, so particles of a cell keep their index order, exactly as the counting
+// sort leaves them) and a row of cells is found by binary search in the sorted indices. The
+// order of the neighbours, and so every sum, is the same in both forms, bit for bit; which form
+// a grid takes is a matter of speed only.
+#include <algorithm>
 #include <array>
 #include <cstdint>
+#include <utility>
 #include <vector>
 
 #include "core/types.hpp"
@@ -17,7 +27,11 @@ namespace sphfdem {
 
 class NeighbourGrid {
  public:
-  NeighbourGrid(const Real3& min, const Real3& max, const Bool3& periodic, double support);
+  // automatic: dense up to a few million cells, sparse beyond (the same neighbours in the same
+  // order either way; tests force one form or the other).
+  enum class Form { automatic, dense, sparse };
+  NeighbourGrid(const Real3& min, const Real3& max, const Bool3& periodic, double support,
+                Form form = Form::automatic);
 
   // Sorts particles 0..n-1 into cells; particles 0..n_marked-1 are counted per cell as well
   // (the fluid, so that walls far from any fluid can be skipped).
@@ -28,6 +42,7 @@ class NeighbourGrid {
 
   // Does any marked particle sit in the stencil around point p?
   bool marked_near(double px, double py, double pz) const {
+    if (sparse_) return marked_near_sparse(px, py, pz);
     bool found = false;
     for_each_cell(px, py, pz, [&](std::size_t cell, double, double, double) {
       found = marked_[cell] != 0;
@@ -73,7 +88,7 @@ class NeighbourGrid {
     }
     for_each_row(py, pz, [&](std::size_t row, double sy, double sz) {
       for (int t = 0; t < ns; ++t) {
-        const std::uint32_t b = cell_start_[row + seg_lo[t]], e = cell_start_[row + seg_hi[t] + 1];
+        const auto [b, e] = cell_range(row + seg_lo[t], row + seg_hi[t] + 1);
         if (b < e) ranges[nr++] = {b, e, seg_shift[t], sy, sz};
       }
       return true;
@@ -103,9 +118,19 @@ class NeighbourGrid {
   // Particle indices in cell order (the order the arrays are permuted to when reordering).
   const std::vector<std::uint32_t>& sorted() const { return sorted_; }
   std::array<int, 3> cells() const { return n_; }
+  bool sparse() const { return sparse_; }
   double cell_size(int axis) const { return size_[axis]; }
 
  private:
+  // Sorted positions [b, e) of the particles in cells [first, last) (consecutive linear indices).
+  std::pair<std::uint32_t, std::uint32_t> cell_range(std::size_t first, std::size_t last) const {
+    if (!sparse_) return {cell_start_[first], cell_start_[last]};
+    const auto lo = std::lower_bound(sorted_key_.begin(), sorted_key_.end(), static_cast<std::uint64_t>(first));
+    const auto hi = std::lower_bound(lo, sorted_key_.end(), static_cast<std::uint64_t>(last));
+    return {static_cast<std::uint32_t>(lo - sorted_key_.begin()), static_cast<std::uint32_t>(hi - sorted_key_.begin())};
+  }
+  bool marked_near_sparse(double px, double py, double pz) const;
+  void build_sparse(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked);
   // Visits the stencil of cells around point p in the fixed z, y, x order of offsets, calling
   // g(cell, sx, sy, sz) with the periodic image shift of that cell; g returns false to stop.
   template <class G>
@@ -163,7 +188,10 @@ class NeighbourGrid {
   std::array<int, 3> n_{};
   Bool3 periodic_{};
   double support2_ = 0.0;
-  std::vector<std::uint32_t> cell_start_, sorted_, cell_of_, fill_, marked_;
+  bool sparse_ = false;
+  std::vector<std::uint32_t> cell_start_, sorted_, cell_of_, fill_, marked_;  // dense form
+  std::vector<std::uint64_t> key_, sorted_key_, marked_key_, radix_scratch_;  // sparse form
+  std::vector<std::uint32_t> radix_index_;
 };
 
 }  // namespace sphfdem
