@@ -169,6 +169,40 @@ TEST(HeightField, BilinearIsExactOnAPlaneWithItsNormal) {
   EXPECT_TRUE(terrain_below(holed, f.x0 + 7.5 * f.dx, f.y0 + 2.5 * f.dy, p));
 }
 
+// On a curved terrain the bilinear surface's own normal jumps at every cell edge; the contact's
+// normal (the nodes' slopes, interpolated) must not, or its depth (z_p - z) n_z jumps under a stiff
+// penalty: on the G62 terrain such a jump threw particles off at 150 m/s.
+TEST(HeightField, TheNormalIsContinuousAcrossCellEdgesOfACurvedTerrain) {
+  HeightField f;
+  f.x0 = 0.0, f.y0 = 0.0, f.dx = f.dy = 5.0, f.nx = 12, f.ny = 12;
+  for (long j = 0; j < f.ny; ++j)
+    for (long i = 0; i < f.nx; ++i) {
+      const double x = f.dx * i, y = f.dy * j;
+      f.z.push_back(0.02 * (x - 27.0) * (x - 27.0) + 0.5 * std::fabs(y - 31.0));  // a parabola and a V
+    }
+  double worst_jump = 0.0, cell_jump = 0.0;
+  for (double edge = 10.0; edge <= 40.0; edge += 5.0)
+    for (double y = 3.0; y < 50.0; y += 3.7) {
+      TerrainPoint a, b;
+      ASSERT_TRUE(terrain_below(f, edge - 1e-9, y, a));
+      ASSERT_TRUE(terrain_below(f, edge + 1e-9, y, b));
+      worst_jump = std::max(worst_jump, (a.normal - b.normal).norm());
+      EXPECT_NEAR(a.z, b.z, 1e-8);
+      // the bilinear surface's own slope along x on either side of the edge, for comparison
+      const long i = static_cast<long>(edge / f.dx), jj = static_cast<long>(y / f.dy);
+      const double left = (f.height_at_node(i, jj) - f.height_at_node(i - 1, jj)) / f.dx;
+      const double right = (f.height_at_node(i + 1, jj) - f.height_at_node(i, jj)) / f.dx;
+      cell_jump = std::max(cell_jump, std::fabs(right - left));
+    }
+  EXPECT_LT(worst_jump, 1e-8);
+  EXPECT_GT(cell_jump, 0.1) << "the test terrain should be curved enough for the cells' own slopes to jump";
+  // Across the V (a kink between nodes) the interpolated normal still turns smoothly.
+  TerrainPoint a, b;
+  ASSERT_TRUE(terrain_below(f, 20.0, 30.0 - 1e-9, a));
+  ASSERT_TRUE(terrain_below(f, 20.0, 30.0 + 1e-9, b));
+  EXPECT_LT((a.normal - b.normal).norm(), 1e-8);
+}
+
 // A particle a little inside the contact thickness over a tilted height field feels k d along
 // the plane's normal, as over the same plane given as triangles.
 TEST(HeightField, ContactPushesAlongTheNormalAsTheSamePlaneAsTriangles) {

@@ -27,10 +27,11 @@ struct HeightField {
 // The bilinear surface over the cell below a point.
 struct TerrainPoint {
   double z = 0.0;             // height [m]
-  Vec3 normal = Vec3::UnitZ();  // upward unit normal of the surface, (-dz/dx, -dz/dy, 1) normalised
+  Vec3 normal = Vec3::UnitZ();  // upward unit normal: the nodes' (-dz/dx, -dz/dy, 1), bilinear, normalised
 };
 
-// z and the normal below (x, y); false off the grid or over a cell with a nodata corner.
+// z and the normal below (x, y); false off the grid or over a cell with a nodata corner. The
+// normal is continuous across cells (the nodes' slopes interpolated), exact on a plane.
 bool terrain_below(const HeightField& f, double x, double y, TerrainPoint& out);
 
 // Checks spacing, sizes and that some node has data; throws Error(input) with `what` first.
