@@ -60,6 +60,7 @@ add_library(sphfdem_solver
   model/coupled_stepper.cpp
   model/series_observers.cpp
   model/sph_run.cpp
+  model/runout_maps.cpp
   model/structure_boundary.cpp
 )
 add_dependencies(sphfdem_solver sphfdem_build_info)

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 
 #include <gdal_priv.h>
 #include <ogr_spatialref.h>
@@ -13,7 +14,10 @@
 #include "contact/particle_surface.hpp"
 #include "core/error.hpp"
 #include "geometry/height_field.hpp"
+#include "io/csv_series.hpp"
 #include "io/dem_raster.hpp"
+#include "model/model.hpp"
+#include "scene/scene.hpp"
 #include "test_support.hpp"
 
 namespace sphfdem {
@@ -231,6 +235,85 @@ TEST(HeightField, ContactPushesAlongTheNormalAsTheSamePlaneAsTriangles) {
   EXPECT_NEAR((a.normalized() - n).norm(), 0.0, 1e-12);
   EXPECT_NEAR(a.norm(), k * (thickness - gap), 1e-6);
   EXPECT_NEAR((a - b).norm(), 0.0, 1e-6 * a.norm());
+}
+
+}  // namespace
+}  // namespace sphfdem
+
+namespace sphfdem {
+namespace {
+
+const std::filesystem::path colima =
+    std::filesystem::path(SPHFDEM_SOURCE_DIR) / "examples/data/colima_dem_5m/titan2d_colimafinemini_5m.tif";
+
+// GDAL writes what it read: heights, grid, nodata and CRS, as a GeoTIFF and as an ESRI ASCII grid.
+TEST(DemRaster, WritesWhatItReadsWithTheCrs) {
+  const test::TempDir dir("raster_write");
+  DemRaster in = read_dem_raster(colima, {true, 641600.0, 641700.0, 2158000.0, 2158080.0});
+  ASSERT_GT(in.nx, 5);
+  in.z[7] = NAN;
+  for (const char* driver : {"GTiff", "AAIGrid"}) {
+    const std::filesystem::path file = dir / (std::string("out.") + (driver == std::string("GTiff") ? "tif" : "asc"));
+    write_raster(file, in, driver);
+    const DemRaster back = read_dem_raster(file);
+    EXPECT_EQ(back.driver, driver);
+    EXPECT_EQ(back.nx, in.nx);
+    EXPECT_EQ(back.ny, in.ny);
+    EXPECT_DOUBLE_EQ(back.x0, in.x0);
+    EXPECT_DOUBLE_EQ(back.y0, in.y0);
+    EXPECT_EQ(back.crs_name, "WGS 84 / UTM zone 13N") << driver;
+    EXPECT_EQ(back.nodata_cells, 1);
+    EXPECT_TRUE(std::isnan(back.z[7]));
+    double worst = 0.0;
+    for (std::size_t c = 0; c < in.z.size(); ++c)
+      if (c != 7) worst = std::max(worst, std::fabs(back.z[c] - in.z[c]));
+    EXPECT_LT(worst, 1e-9) << driver;
+    EXPECT_FALSE(std::filesystem::exists(dir / (std::string("out.part.") + (driver == std::string("GTiff") ? "tif" : "asc"))));
+  }
+}
+
+// A flow over a terrain writes its run-out maps as GeoTIFFs on the DEM's grid and in its CRS,
+// which GDAL opens; the deposit holds the flow's volume and no maximum is below the end state.
+TEST(RunoutMaps, GeoTiffsOnTheDemsGridInItsCrs) {
+  const test::TempDir dir("runout_maps");
+  // The 10-degree plane of terrain_block.toml, with the Colima DEM's CRS.
+  DemRaster plane = read_dem_raster(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "tests/data/plane_10deg.asc");
+  plane.crs_wkt = read_dem_raster(colima, {true, 641600.0, 641620.0, 2158000.0, 2158020.0}).crs_wkt;
+  write_raster(dir / "plane.tif", plane, "GTiff");
+  const DemRaster input = read_dem_raster(dir / "plane.tif");
+  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "tests/data/terrain_block.toml",
+                                 SceneUse::run, {"terrain.file=\"" + (dir / "plane.tif").string() + "\"", "run.end_time=0.03"});
+  RunOptions o;
+  o.quiet = true;
+  o.out_dir = dir / "run";
+  const RunSummary run = run_scene(scene, o);
+  ASSERT_TRUE(run.record.contains("maps"));
+  std::map<std::string, DemRaster> maps;
+  for (const char* name : {"flow_depth_max", "speed_max", "impact_pressure_max", "deposit_thickness"}) {
+    maps[name] = read_dem_raster(o.out_dir / "maps" / (std::string(name) + ".tif"));
+    const DemRaster& m = maps[name];
+    EXPECT_EQ(m.driver, "GTiff");
+    EXPECT_EQ(m.crs_name, "WGS 84 / UTM zone 13N") << name;
+    EXPECT_EQ(m.crs_wkt, input.crs_wkt) << name;
+    EXPECT_EQ(m.nx, input.nx);
+    EXPECT_EQ(m.ny, input.ny);
+    EXPECT_DOUBLE_EQ(m.x0, input.x0);
+    EXPECT_DOUBLE_EQ(m.y0, input.y0);
+  }
+  double deposit = 0.0, speed = 0.0;
+  for (std::size_t c = 0; c < input.z.size(); ++c) {
+    deposit += maps["deposit_thickness"].z[c] * input.dx * input.dy;
+    EXPECT_GE(maps["flow_depth_max"].z[c], maps["deposit_thickness"].z[c]);
+    speed = std::max(speed, maps["speed_max"].z[c]);
+  }
+  const double dp = scene.sph->dp;
+  const double fluid = run.record["fluid_particles"].get<double>() * dp * dp * dp;
+  EXPECT_NEAR(deposit, fluid, 0.02 * fluid);  // m / rho against m / rho0: within the density band's 2 %
+  const CsvTable series = read_csv(o.out_dir / "series.csv");
+  double row_speed = 0.0;
+  for (double v : series.values("max_speed [m/s]")) row_speed = std::max(row_speed, v);
+  EXPECT_GE(speed, row_speed);  // maps see every step, rows only some
+  EXPECT_GT(speed, 0.0);
 }
 
 }  // namespace

@@ -119,4 +119,55 @@ DemRaster read_dem_raster(const std::filesystem::path& file, const RasterWindow&
   return r;
 }
 
+void write_raster(const std::filesystem::path& file, const DemRaster& grid, const std::string& driver) {
+  const std::string what = file.string() + ": ";
+  SPHFDEM_VERIFY(driver == "AAIGrid" || driver == "GTiff", "write_raster: unknown driver " << driver);
+  SPHFDEM_VERIFY(grid.nx > 0 && grid.ny > 0 && grid.z.size() == static_cast<std::size_t>(grid.nx * grid.ny),
+                 "write_raster: the grid has " << grid.z.size() << " values for " << grid.nx << " x " << grid.ny << " cells");
+  GDALAllRegister();
+  QuietGdal quiet;
+  constexpr double nodata = -9999.0;
+  // The grid in memory first (GDAL's MEM driver), then copied into the file format: AAIGrid
+  // cannot be written band by band, only by CreateCopy.
+  GDALDriver* mem = GetGDALDriverManager()->GetDriverByName("MEM");
+  GDALDriver* out = GetGDALDriverManager()->GetDriverByName(driver.c_str());
+  SPHFDEM_REQUIRE(internal, mem && out, what << "GDAL has no " << driver << " driver");
+  std::unique_ptr<GDALDataset, CloseDataset> ds(
+      mem->Create("", static_cast<int>(grid.nx), static_cast<int>(grid.ny), 1, GDT_Float64, nullptr));
+  SPHFDEM_REQUIRE(internal, ds != nullptr, what << "GDAL could not make the grid in memory" << QuietGdal::last());
+  // North row first, with the corner of the north-west cell as the origin.
+  double transform[6] = {grid.x0 - 0.5 * grid.dx, grid.dx, 0.0, grid.y0 + (grid.ny - 0.5) * grid.dy, 0.0, -grid.dy};
+  ds->SetGeoTransform(transform);
+  if (!grid.crs_wkt.empty()) ds->SetProjection(grid.crs_wkt.c_str());
+  std::vector<double> row(static_cast<std::size_t>(grid.nx));
+  GDALRasterBand* band = ds->GetRasterBand(1);
+  band->SetNoDataValue(nodata);
+  for (long j = 0; j < grid.ny; ++j) {
+    const long src = grid.ny - 1 - j;
+    for (long i = 0; i < grid.nx; ++i) {
+      const double v = grid.z[static_cast<std::size_t>(src * grid.nx + i)];
+      row[static_cast<std::size_t>(i)] = std::isfinite(v) ? v : nodata;
+    }
+    SPHFDEM_REQUIRE(internal, band->RasterIO(GF_Write, 0, static_cast<int>(j), static_cast<int>(grid.nx), 1, row.data(),
+                                       static_cast<int>(grid.nx), 1, GDT_Float64, 0, 0) == CE_None,
+                    what << "GDAL could not write row " << j << QuietGdal::last());
+  }
+  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
+  // Under a temporary name with the same extension (GDAL picks side files by it), then renamed.
+  const std::filesystem::path tmp = file.parent_path() / (file.stem().string() + ".part" + file.extension().string());
+  const char* const tiff_options[] = {"COMPRESS=DEFLATE", nullptr};
+  char** options = driver == "GTiff" ? const_cast<char**>(tiff_options) : nullptr;
+  {
+    std::unique_ptr<GDALDataset, CloseDataset> copy(out->CreateCopy(tmp.c_str(), ds.get(), FALSE, options, nullptr, nullptr));
+    SPHFDEM_REQUIRE(internal, copy != nullptr, what << "GDAL could not write the " << driver << QuietGdal::last());
+  }
+  std::filesystem::rename(tmp, file);
+  const std::filesystem::path tmp_prj = std::filesystem::path(tmp).replace_extension(".prj");
+  if (std::filesystem::exists(tmp_prj)) std::filesystem::rename(tmp_prj, std::filesystem::path(file).replace_extension(".prj"));
+  for (const char* side : {".aux.xml"}) {  // GDAL's statistics side file: not ours to leave behind
+    const std::filesystem::path aux = tmp.string() + side;
+    if (std::filesystem::exists(aux)) std::filesystem::remove(aux);
+  }
+}
+
 }  // namespace sphfdem

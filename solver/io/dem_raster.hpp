@@ -32,4 +32,11 @@ struct DemRaster {
 // rotated, every cell nodata, or a window outside the raster.
 DemRaster read_dem_raster(const std::filesystem::path& file, const RasterWindow& window = {});
 
+// Writes a grid of the same layout (x0, y0, dx, dy, nx, ny, z south row first, NaN as nodata,
+// crs_wkt; the other fields are ignored) through GDAL: "AAIGrid" (an ESRI ASCII grid, with its
+// .prj beside it when there is a CRS) or "GTiff" (a GeoTIFF, deflate-compressed, CRS in its
+// GeoKeys). Nodata is written as -9999. Each file is written under a temporary name and renamed
+// when complete. Throws Error(internal) (an I/O failure, exit 4) with GDAL's reason.
+void write_raster(const std::filesystem::path& file, const DemRaster& grid, const std::string& driver);
+
 }  // namespace sphfdem

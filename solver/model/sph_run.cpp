@@ -20,6 +20,7 @@
 #include "io/hdf5_snapshot.hpp"
 #include "io/json_file.hpp"
 #include "model/run_loop.hpp"
+#include "model/runout_maps.hpp"
 #include "model/sph_setup.hpp"
 #include "model/coupled_stepper.hpp"
 #include "model/series_observers.hpp"
@@ -200,6 +201,19 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   // 2. Initial rates; the observers of the series, and the outputs.
   stepper.initial_rates();
   std::vector<std::unique_ptr<SeriesObserver>> observers = sph_series_observers(sph, stepper);
+  // The run-out maps of a flow over a terrain (none without one: nothing to map onto).
+  RunoutMaps* maps = nullptr;
+  if (scene.terrain && sph.surface_contact()) {
+    const ParticleSurfaceContact& contact = *sph.surface_contact();
+    for (std::size_t k = 0; k < contact.surfaces(); ++k) {
+      if (contact.surface(k).height.nx == 0) continue;
+      auto m = std::make_unique<RunoutMaps>(sph, contact.surface(k).height,
+                                            setup_record["terrain"].value("crs_wkt", std::string()));
+      maps = m.get();
+      observers.push_back(std::move(m));
+      break;
+    }
+  }
   std::filesystem::create_directories(options.out_dir);
   std::vector<std::string> columns;
   for (const auto& o : observers) o->columns(columns);
@@ -213,6 +227,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
                                    progress);
   const double loop_s = loop.stepping_s;
   series.commit();
+  const nlohmann::json map_record = maps ? maps->write(options.out_dir) : nlohmann::json();
 
   // 4. Record.
   RunSummary summary;
@@ -238,6 +253,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
     fields["structure_stable_step"] = stepper.structure_step();
   }
   for (const auto& [key, value] : setup_record.items()) fields[key] = value;
+  if (maps) fields["maps"] = map_record;
   if (sph.implicit_viscosity()) fields["implicit_viscosity_iterations_max"] = sph.implicit_iterations_max();
   finish_run(scene, structure ? "sph+structure" : "sph", scene_stepper.writes_snapshots(), loop_s, fields, options, summary);
   return summary;
