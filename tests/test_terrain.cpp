@@ -13,6 +13,7 @@
 
 #include "contact/particle_surface.hpp"
 #include "core/error.hpp"
+#include "core/threads.hpp"
 #include "geometry/height_field.hpp"
 #include "io/csv_series.hpp"
 #include "io/dem_raster.hpp"
@@ -173,10 +174,11 @@ TEST(HeightField, BilinearIsExactOnAPlaneWithItsNormal) {
   EXPECT_TRUE(terrain_below(holed, f.x0 + 7.5 * f.dx, f.y0 + 2.5 * f.dy, p));
 }
 
-// On a curved terrain the bilinear surface's own normal jumps at every cell edge; the contact's
-// normal (the nodes' slopes, interpolated) must not, or its depth (z_p - z) n_z jumps under a stiff
-// penalty: on the G62 terrain such a jump threw particles off at 150 m/s.
-TEST(HeightField, TheNormalIsContinuousAcrossCellEdgesOfACurvedTerrain) {
+// Over a curved terrain the penalty must be conservative: the work of its force around a closed
+// path inside the contact band is zero, and its depth does not jump at the cells' edges. (A
+// tangent-plane depth (z_p - z) n_z jumps where n_z does; a smoothed normal makes it continuous
+// but not a gradient: the G62 run's budget lost 6 % of the work of gravity.)
+TEST(HeightField, ThePenaltyIsConservativeOverACurvedTerrain) {
   HeightField f;
   f.x0 = 0.0, f.y0 = 0.0, f.dx = f.dy = 5.0, f.nx = 12, f.ny = 12;
   for (long j = 0; j < f.ny; ++j)
@@ -184,31 +186,62 @@ TEST(HeightField, TheNormalIsContinuousAcrossCellEdgesOfACurvedTerrain) {
       const double x = f.dx * i, y = f.dy * j;
       f.z.push_back(0.02 * (x - 27.0) * (x - 27.0) + 0.5 * std::fabs(y - 31.0));  // a parabola and a V
     }
-  double worst_jump = 0.0, cell_jump = 0.0;
-  for (double edge = 10.0; edge <= 40.0; edge += 5.0)
-    for (double y = 3.0; y < 50.0; y += 3.7) {
-      TerrainPoint a, b;
-      ASSERT_TRUE(terrain_below(f, edge - 1e-9, y, a));
-      ASSERT_TRUE(terrain_below(f, edge + 1e-9, y, b));
-      worst_jump = std::max(worst_jump, (a.normal - b.normal).norm());
-      EXPECT_NEAR(a.z, b.z, 1e-8);
-      // the bilinear surface's own slope along x on either side of the edge, for comparison
-      const long i = static_cast<long>(edge / f.dx), jj = static_cast<long>(y / f.dy);
-      const double left = (f.height_at_node(i, jj) - f.height_at_node(i - 1, jj)) / f.dx;
-      const double right = (f.height_at_node(i + 1, jj) - f.height_at_node(i, jj)) / f.dx;
-      cell_jump = std::max(cell_jump, std::fabs(right - left));
-    }
-  EXPECT_LT(worst_jump, 1e-8);
-  EXPECT_GT(cell_jump, 0.1) << "the test terrain should be curved enough for the cells' own slopes to jump";
-  // Across the V (a kink between nodes) the interpolated normal still turns smoothly.
-  TerrainPoint a, b;
-  ASSERT_TRUE(terrain_below(f, 20.0, 30.0 - 1e-9, a));
-  ASSERT_TRUE(terrain_below(f, 20.0, 30.0 + 1e-9, b));
-  EXPECT_LT((a.normal - b.normal).norm(), 1e-8);
+  ContactSurface terrain;
+  terrain.name = "terrain";
+  terrain.height = f;
+  terrain.stiffness = 1e6;
+  const double thickness = 1.0;
+  ParticleSurfaceContact contact({terrain}, thickness);
+  // The force on a particle at p, and the spring energy there.
+  auto force = [&](const Vec3& p, double* energy) {
+    double ax = 0, ay = 0, az = 0;
+    const double m = 1.0, zero = 0.0, px = p.x(), py = p.y(), pz = p.z();
+    contact.normal_forces(1, &px, &py, &pz, &zero, &zero, &zero, &m, &ax, &ay, &az);
+    if (energy) *energy = contact.spring_energy();
+    return Vec3(ax, ay, az);
+  };
+  // A closed loop at 0.6 m above the ground (inside the 1 m band), crossing many cell edges and
+  // the V: the work of the force around it, by the midpoint rule on 20000 pieces (its error
+  // at the force's kinks, the cell edges, falls as the square of the piece: 2e-4 of the sum of
+  // |work| on 4000).
+  auto point = [&](double phi) {
+    const double x = 27.0 + 14.0 * std::cos(phi), y = 29.0 + 9.0 * std::sin(phi);
+    TerrainPoint below;
+    EXPECT_TRUE(terrain_below(f, x, y, below));
+    return Vec3(x, y, below.z + 0.6 + 0.1 * std::sin(3.0 * phi));
+  };
+  const ThreadScope one(1);  // 20000 one-particle calls: no parallel region worth its start
+  const int n = 20000;
+  double work = 0.0, scale = 0.0;
+  for (int k = 0; k < n; ++k) {
+    const double a = 2.0 * M_PI * k / n, b = 2.0 * M_PI * (k + 1) / n;
+    const Vec3 p = point(a), q = point(b);
+    const Vec3 F = force(0.5 * (p + q), nullptr);
+    work += F.dot(q - p);
+    scale += std::fabs(F.dot(q - p));
+  }
+  EXPECT_LT(std::fabs(work), 1e-5 * scale) << "work " << work << " of " << scale;
+  // Force = -grad of the spring energy, and the energy continuous across a cell edge.
+  double e0 = 0, e1 = 0, ea = 0, eb = 0;
+  const Vec3 p(13.0, 17.0, 0.0);
+  TerrainPoint below;
+  ASSERT_TRUE(terrain_below(f, p.x(), p.y(), below));
+  const Vec3 q(p.x(), p.y(), below.z + 0.5);
+  const double hstep = 1e-6;
+  const Vec3 F = force(q, nullptr);
+  force(q + Vec3(hstep, 0, 0), &e1);
+  force(q - Vec3(hstep, 0, 0), &e0);
+  EXPECT_NEAR(F.x(), -(e1 - e0) / (2 * hstep), 1e-4 * F.norm());
+  TerrainPoint left, right;
+  ASSERT_TRUE(terrain_below(f, 15.0 - 1e-9, 17.0, left));
+  force(Vec3(15.0 - 1e-9, 17.0, left.z + 0.5), &ea);
+  force(Vec3(15.0 + 1e-9, 17.0, left.z + 0.5), &eb);
+  EXPECT_NEAR(ea, eb, 1e-6 * ea);
 }
 
-// A particle a little inside the contact thickness over a tilted height field feels k d along
-// the plane's normal, as over the same plane given as triangles.
+// A particle a little inside the contact thickness over a tilted height field is pushed along the
+// plane's normal, as over the same plane given as triangles; the height field's penalty acts on
+// the vertical gap g_v (its potential k (t - g_v)^2 / 2), the triangles' on the normal one.
 TEST(HeightField, ContactPushesAlongTheNormalAsTheSamePlaneAsTriangles) {
   const HeightField f = plane_field(std::tan(10.0 * M_PI / 180.0), 0.0);
   const double thickness = 0.1, k = 1e6, gap = 0.04;
@@ -233,8 +266,9 @@ TEST(HeightField, ContactPushesAlongTheNormalAsTheSamePlaneAsTriangles) {
   mesh.mesh = height_field_mesh(f);
   const Vec3 a = push(terrain), b = push(mesh);
   EXPECT_NEAR((a.normalized() - n).norm(), 0.0, 1e-12);
-  EXPECT_NEAR(a.norm(), k * (thickness - gap), 1e-6);
-  EXPECT_NEAR((a - b).norm(), 0.0, 1e-6 * a.norm());
+  EXPECT_NEAR((b.normalized() - n).norm(), 0.0, 1e-12);
+  EXPECT_NEAR(b.norm(), k * (thickness - gap), 1e-6);
+  EXPECT_NEAR(a.norm(), k * (thickness - gap / n.z()) / n.z(), 1e-6);
 }
 
 }  // namespace

@@ -14,9 +14,11 @@ ParticleSurfaceContact::ParticleSurfaceContact(std::vector<ContactSurface> surfa
     : surfaces_(std::move(surfaces)), thickness_(thickness) {
   SPHFDEM_VERIFY(thickness_ > 0.0, "contact thickness must be positive");
   Vec3 lo = Vec3::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  penalty_factor_.assign(surfaces_.size(), 1.0);
   for (std::size_t s = 0; s < surfaces_.size(); ++s) {
     if (surfaces_[s].height.nx > 0) {
       height_surfaces_.push_back(static_cast<int>(s));
+      penalty_factor_[s] = steepest_penalty_factor(surfaces_[s].height);
       continue;
     }
     const TriangleMesh& m = surfaces_[s].mesh;
@@ -49,6 +51,7 @@ void ParticleSurfaceContact::add_deformable(ContactSurface surface, std::vector<
                                             std::size_t nodes) {
   SPHFDEM_VERIFY(deformable_ < 0, "one deformable surface only");
   surfaces_.push_back(std::move(surface));
+  penalty_factor_.push_back(1.0);
   deformable_ = static_cast<int>(surfaces_.size()) - 1;
   node_velocity_.assign(3 * nodes, 0.0);
   node_stiffness_.assign(nodes, 0.0);
@@ -147,19 +150,26 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
     };
     if (rigid) scan(bins_, triangles_, false);
     if (moving) scan(moving_bins_, moving_, true);
-    // Height fields: the tangent plane of the bilinear surface below the particle. On a plane
-    // its distance is exact; on a curved terrain it differs from the nearest-point distance by
-    // the curvature over a thickness, far below a cell.
+    // Height fields: the penalty acts on the vertical gap g = z_p - z(x, y) to the bilinear
+    // surface, with the potential k (t - g)^2 / 2 for g < t (t the thickness). Its force is
+    // -grad of that potential, k (t - g) (-dz/dx, -dz/dy, 1) = k (t - g) / n_z along the surface's
+    // normal n: conservative, so the penalty neither makes nor loses energy as the flow crosses
+    // the cells of a curved terrain. (A tangent-plane distance (z_p - z) n_z jumps where n_z
+    // jumps at a cell edge, threw particles off the G62 terrain at 150 m/s under the stiff
+    // penalty; with a smoothed normal it stops jumping but is not a gradient, and the budget of
+    // the G62 run lost 6 % of the work of gravity.) On a plane both are the same contact.
+    double height_scale[max_contacts] = {1, 1, 1, 1};
     for (const int hs : height_surfaces_) {
       TerrainPoint below;
       if (!terrain_below(surfaces_[hs].height, p.x(), p.y(), below)) continue;
-      const double signed_distance = (p.z() - below.z) * below.normal.z();
+      const double gap = p.z() - below.z;
       // Within the thickness on either side, as for triangles: deeper is not a contact.
-      if (!(std::fabs(signed_distance) < thickness_) || rec.count == max_contacts) continue;
+      if (!(std::fabs(gap) < thickness_) || rec.count == max_contacts) continue;
       const int slot = rec.count++;
       rec.surface[slot] = hs;
       direction[slot] = below.normal;
-      depth[slot] = thickness_ - signed_distance;  // also behind the surface: pushed back along the normal
+      depth[slot] = thickness_ - gap;  // also below the surface: pushed back out
+      height_scale[slot] = 1.0 / below.normal.z();
     }
     const double inv_m = 1.0 / mass[i];
     for (int k = 0; k < rec.count; ++k) {
@@ -172,7 +182,7 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
           for (int d = 0; d < 3; ++d) rec.face_velocity[k][d] += rec.weight[k][a] * node_velocity_[3 * f[a] + d];
       }
       const ContactSurface& sf = surfaces_[rec.surface[k]];
-      const double spring = sf.stiffness * depth[k];  // Eq. 8
+      const double spring = sf.stiffness * depth[k] * height_scale[k];  // Eq. 8
       const Vec3 rel = Vec3(vx[i], vy[i], vz[i]) - rec.face_velocity[k];
       const double approach = -rel.dot(direction[k]);
       rec.fn[k] = spring;
@@ -286,8 +296,9 @@ long ParticleSurfaceContact::contacts() const {
 }
 
 double ParticleSurfaceContact::max_stiffness_over(double mass) const {
+  // A height field's vertical-gap penalty is stiffer along the normal by 1 + |grad z|^2.
   double k = 0.0;
-  for (const auto& s : surfaces_) k = std::max(k, s.stiffness);
+  for (std::size_t s = 0; s < surfaces_.size(); ++s) k = std::max(k, surfaces_[s].stiffness * penalty_factor_[s]);
   return k / mass;
 }
 

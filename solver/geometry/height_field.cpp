@@ -1,33 +1,13 @@
 #include "geometry/height_field.hpp"
 
+#include <algorithm>
 #include <cmath>
-#include <utility>
 #include <string>
 
 #include "core/error.hpp"
 #include "geometry/triangle_mesh.hpp"
 
 namespace sphfdem {
-
-namespace {
-
-// dz/dx and dz/dy at node (i, j): central differences, one-sided at the grid's edges and next
-// to nodata, zero where the node has no neighbour with data along an axis.
-std::pair<double, double> node_slope(const HeightField& f, long i, long j) {
-  const double here = f.height_at_node(i, j);
-  auto slope = [&](long di, long dj, double h) {
-    const bool lo_ok = (di ? i - 1 >= 0 : j - 1 >= 0), hi_ok = (di ? i + 1 < f.nx : j + 1 < f.ny);
-    const double lo = lo_ok ? f.height_at_node(i - di, j - dj) : NAN, hi = hi_ok ? f.height_at_node(i + di, j + dj) : NAN;
-    const bool l = std::isfinite(lo), u = std::isfinite(hi);
-    if (l && u) return (hi - lo) / (2.0 * h);
-    if (u) return (hi - here) / h;
-    if (l) return (here - lo) / h;
-    return 0.0;
-  };
-  return {slope(1, 0, f.dx), slope(0, 1, f.dy)};
-}
-
-}  // namespace
 
 bool terrain_below(const HeightField& f, double x, double y, TerrainPoint& out) {
   const double u = (x - f.x0) / f.dx, v = (y - f.y0) / f.dy;
@@ -47,20 +27,24 @@ bool terrain_below(const HeightField& f, double x, double y, TerrainPoint& out) 
   const double z01 = f.height_at_node(i, j + 1), z11 = f.height_at_node(i + 1, j + 1);
   if (!(std::isfinite(z00) && std::isfinite(z10) && std::isfinite(z01) && std::isfinite(z11))) return false;
   out.z = (1.0 - t) * ((1.0 - s) * z00 + s * z10) + t * ((1.0 - s) * z01 + s * z11);
-  // The normal from the nodes' slopes (central differences), interpolated bilinearly: it is
-  // continuous across the cells, where the bilinear surface's own normal jumps at every cell
-  // edge. The contact's depth, (z_p - z) n_z below a stiff penalty, must not jump: a jump of
-  // n_z from 0.87 to 0.95 at 1.2 m above a 5 m DEM moved the depth by 0.1 m in one step and
-  // threw particles off the G62 terrain at 150 m/s. On a plane both normals are the plane's.
-  Vec3 n = Vec3::Zero();
-  const double w[4] = {(1.0 - s) * (1.0 - t), s * (1.0 - t), (1.0 - s) * t, s * t};
-  const long ci[4] = {i, i + 1, i, i + 1}, cj[4] = {j, j, j + 1, j + 1};
-  for (int k = 0; k < 4; ++k) {
-    const auto [gx, gy] = node_slope(f, ci[k], cj[k]);
-    n += w[k] * Vec3(-gx, -gy, 1.0);
-  }
-  out.normal = n.normalized();
+  const double dzdx = ((1.0 - t) * (z10 - z00) + t * (z11 - z01)) / f.dx;
+  const double dzdy = ((1.0 - s) * (z01 - z00) + s * (z11 - z10)) / f.dy;
+  out.normal = Vec3(-dzdx, -dzdy, 1.0).normalized();
   return true;
+}
+
+double steepest_penalty_factor(const HeightField& f) {
+  double worst = 1.0;
+  for (long j = 0; j + 1 < f.ny; ++j)
+    for (long i = 0; i + 1 < f.nx; ++i) {
+      const double z00 = f.height_at_node(i, j), z10 = f.height_at_node(i + 1, j);
+      const double z01 = f.height_at_node(i, j + 1), z11 = f.height_at_node(i + 1, j + 1);
+      if (!(std::isfinite(z00) && std::isfinite(z10) && std::isfinite(z01) && std::isfinite(z11))) continue;
+      const double gx[2] = {(z10 - z00) / f.dx, (z11 - z01) / f.dx}, gy[2] = {(z01 - z00) / f.dy, (z11 - z10) / f.dy};
+      for (int a = 0; a < 2; ++a)
+        for (int b = 0; b < 2; ++b) worst = std::max(worst, 1.0 + gx[b] * gx[b] + gy[a] * gy[a]);
+    }
+  return worst;
 }
 
 void check_height_field(const HeightField& f, const std::string& what) {

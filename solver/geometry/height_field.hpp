@@ -27,12 +27,16 @@ struct HeightField {
 // The bilinear surface over the cell below a point.
 struct TerrainPoint {
   double z = 0.0;             // height [m]
-  Vec3 normal = Vec3::UnitZ();  // upward unit normal: the nodes' (-dz/dx, -dz/dy, 1), bilinear, normalised
+  Vec3 normal = Vec3::UnitZ();  // upward unit normal of the surface, (-dz/dx, -dz/dy, 1) normalised
+  // (-dz/dx, -dz/dy, 1) = normal / normal.z is the gradient of the vertical gap z_p - z(x, y)
 };
 
-// z and the normal below (x, y); false off the grid or over a cell with a nodata corner. The
-// normal is continuous across cells (the nodes' slopes interpolated), exact on a plane.
+// z and the normal below (x, y); false off the grid or over a cell with a nodata corner.
 bool terrain_below(const HeightField& f, double x, double y, TerrainPoint& out);
+
+// The largest 1 + |grad z|^2 of the bilinear surface over its cells (at a corner of a cell):
+// the vertical-gap penalty k (t - g) / n_z stiffens along the normal by this factor.
+double steepest_penalty_factor(const HeightField& f);
 
 // Checks spacing, sizes and that some node has data; throws Error(input) with `what` first.
 void check_height_field(const HeightField& f, const std::string& what);
