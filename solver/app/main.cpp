@@ -19,6 +19,8 @@
 #include "harness/case.hpp"
 #include "harness/benchmark.hpp"
 #include "harness/report.hpp"
+#include "g62_fan/g62_terrain.hpp"
+#include "io/dem_raster.hpp"
 #include "model/model.hpp"
 #include "scene/scene.hpp"
 
@@ -91,6 +93,9 @@ struct CliOptions {
   CLI::App* schema = nullptr;
   bool schema_json = false;
   CLI::App* report = nullptr;
+  CLI::App* g62 = nullptr;
+  std::filesystem::path g62_out;
+  verification::G62TerrainParams g62_params;
 };
 
 // The subcommands and their options, each with its doc.
@@ -144,6 +149,16 @@ void declare_options(CLI::App& app, CliOptions& o) {
 
   o.schema = app.add_subcommand("schema", "print every scene key with type, unit, range, default and doc");
   o.schema->add_flag("--json", o.schema_json, "as JSON");
+
+  o.g62 = app.add_subcommand("g62-terrain",
+                             "write the G62 stand-in terrain (an ESRI ASCII grid) from the paper's figures; "
+                             "see verification/g62_fan/README.md");
+  o.g62->add_option("--out", o.g62_out, "the .asc file to write")->required();
+  o.g62->add_option("--bend-radius", o.g62_params.bend_radius, "radius of both bends [m] (chosen: 100; sensitivity 200)")
+      ->check(CLI::Range(20.0, 1000.0));
+  o.g62->add_option("--valley-slope", o.g62_params.valley_slope,
+                    "valley floor's fall from the mountain front to the river [1] (chosen: 0.05; sensitivity 0.10)")
+      ->check(CLI::Range(0.0, 0.3));
 
   o.report = app.add_subcommand("report", "regenerate summary.json and report.md from result.json files");
   o.report->add_option("--reports", o.reports_dir, "report folder (default: <root>/reports)");
@@ -205,6 +220,13 @@ int execute(const CLI::App& app, CliOptions& o) {
     verification::write_summary_and_report(o.reports_dir);
     std::printf("benchmarks in %s\n", (o.reports_dir / "benchmarks").string().c_str());
     return rc;
+  }
+  if (*o.g62) {
+    const DemRaster r = verification::g62_terrain(o.g62_params);
+    write_raster(o.g62_out, r, "AAIGrid");
+    std::printf("wrote %s: %ld x %ld cells of %g m, origin (%g, %g) m; parameters:\n%s", o.g62_out.string().c_str(),
+                r.nx, r.ny, r.dx, r.x0, r.y0, verification::describe(o.g62_params).c_str());
+    return 0;
   }
   if (*o.schema) {
     print_schema(o.schema_json);
