@@ -169,7 +169,7 @@ TEST(NeighbourGrid, VisitsNeighboursCellByCellThroughItsBuffer) {
 // order, the same neighbours in the same order, the same answer to marked_near, also for points
 // outside the box (clamped to its edge cells) and for the marked subset.
 TEST(NeighbourGrid, SparseFormVisitsWhatTheDenseFormVisitsInItsOrder) {
-  const std::size_t n = 5000, marked = 1200;
+  const std::size_t n = 5000, marked = 30;  // few marked: some probes are near one, some far from all
   RandomCloud cloud(23, n);
   for (std::size_t i = 0; i < n; i += 97) cloud.y[i] = -0.3 + 1.4 * (i % 2);  // outside the closed y sides
   NeighbourGrid dense(cloud.lo, cloud.hi, cloud.periodic, RandomCloud::support, NeighbourGrid::Form::dense);

@@ -13,15 +13,17 @@ class FlowObserver final : public SeriesObserver {
  public:
   explicit FlowObserver(const SphSystem& sph) : sph_(sph), power_before_(sph.viscous_power()) {}
   void columns(std::vector<std::string>& c) const override {
-    for (const char* name : {"time [s]", "dt [s]", "kinetic_energy [J]", "max_speed [m/s]", "mean_vx [m/s]",
-                             "viscous_power [W]", "viscous_dissipation [J]", "fluid_particles", "inflow_volume [m^3]",
+    for (const char* name : {"time [s]", "dt [s]", "kinetic_energy [J]", "max_speed [m/s]", "mean_speed [m/s]",
+                             "mean_vx [m/s]", "viscous_power [W]", "viscous_dissipation [J]", "fluid_particles",
+                             "isolated_particles", "inflow_volume [m^3]",
                              "released_volume [m^3]", "removed_particles", "removed_mass [kg]"})
       c.push_back(name);
   }
   void values(const SeriesRow& r, std::vector<double>& v) override {
     const SphDiagnostics& d = r.flow;
-    v.insert(v.end(), {r.t, r.dt, d.kinetic_energy, d.max_speed, d.mean_vx, d.viscous_power, dissipated_,
-                       static_cast<double>(sph_.particles().fluid), sph_.inflow_volume(r.t), sph_.released_volume(),
+    v.insert(v.end(), {r.t, r.dt, d.kinetic_energy, d.max_speed, d.mean_speed, d.mean_vx, d.viscous_power, dissipated_,
+                       static_cast<double>(sph_.particles().fluid), static_cast<double>(d.isolated),
+                       sph_.inflow_volume(r.t), sph_.released_volume(),
                        static_cast<double>(sph_.removed_particles()), sph_.removed_mass()});
   }
   void after_step(double dt) override {

@@ -26,7 +26,9 @@ SphSystem::SphSystem(SphSetup setup)
       energy_(flow_->eos().depends_on_energy()),
       body_(setup.sph.body_acceleration),
       grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp),
-      fluid_grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp) {
+      fluid_grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp),
+      lone_grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp,
+                 NeighbourGrid::Form::sparse) {
   implicit_ = params_.viscosity_integration == ViscosityIntegration::implicit_euler;
   // A Newtonian viscosity is the same for every pair: only Eq. 21 needs the pair's shear rate.
   pair_rate_ = params_.pair_viscosity == PairViscosity::pair_shear_rate && material_.rheology == RheologyModel::bingham;
@@ -551,14 +553,15 @@ double SphSystem::viscous_power() const {
 SphDiagnostics SphSystem::diagnostics() const {
   const ParticleArrays& P = p_;
   const std::size_t nf = P.fluid;
-  std::vector<double>&ke = diag_[1], &mom = diag_[2], &mass = diag_[3];
-  ke.resize(nf), mom.resize(nf), mass.resize(nf);
+  std::vector<double>&ke = diag_[1], &mom = diag_[2], &mass = diag_[3], &speed = diag_[4];
+  ke.resize(nf), mom.resize(nf), mass.resize(nf), speed.resize(nf);
   double vmax = 0.0;
   for (std::size_t i = 0; i < nf; ++i) {
     const double v2 = P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i];
     ke[i] = 0.5 * P.mass[i] * v2;
     mom[i] = P.mass[i] * P.vx[i];
     mass[i] = P.mass[i];
+    speed[i] = P.mass[i] * std::sqrt(v2);
     vmax = std::max(vmax, std::sqrt(v2));
   }
   SphDiagnostics d;
@@ -566,7 +569,17 @@ SphDiagnostics SphSystem::diagnostics() const {
   d.viscous_power = viscous_power();
   const double total_mass = pairwise_sum(mass);
   d.mean_vx = total_mass > 0.0 ? pairwise_sum(mom) / total_mass : 0.0;
+  d.mean_speed = total_mass > 0.0 ? pairwise_sum(speed) / total_mass : 0.0;
   d.max_speed = vmax;
+  // Spray: particles with no other fluid particle within the support. Their density follows the
+  // continuity equation (no kernel sum to empty), so they stay in the density band; counted here.
+  lone_grid_.build(P.x.data(), P.y.data(), P.z.data(), nf);
+  for (std::size_t i = 0; i < nf; ++i) {
+    bool alone = true;
+    lone_grid_.for_each_neighbour(P.x[i], P.y[i], P.z[i], P.x.data(), P.y.data(), P.z.data(),
+                                  [&](std::uint32_t j, double, double, double, double) { alone = alone && j == i; });
+    d.isolated += alone ? 1 : 0;
+  }
   return d;
 }
 

@@ -37,6 +37,8 @@ struct SphDiagnostics {
   double max_speed = 0.0;        // [m/s], fluid
   double viscous_power = 0.0;    // [W], sum of V mu gamma_dot^2 over the fluid
   double mean_vx = 0.0;          // [m/s], fluid mass-weighted
+  double mean_speed = 0.0;       // [m/s], fluid mass-weighted |v|
+  long isolated = 0;             // fluid particles with no other fluid particle within the kernel support (spray)
 };
 
 // The flow's share of an energy budget at the last rates. State terms [J]; powers [W], each the
@@ -187,6 +189,9 @@ class SphSystem {
   ParticleArrays p_;
   NeighbourGrid grid_;
   NeighbourGrid fluid_grid_;  // fluid particles only: the walls' Adami sums look at nothing else
+  // Fluid only, sparse (O(N) memory), for the rows' count of isolated particles: the step's own
+  // grid may be stale by then (particles removed after the rates).
+  mutable NeighbourGrid lone_grid_;
   std::vector<double> scratch_;
   RateWork work_;                   // the rates' work arrays (sound speeds, corrections, coupling, powers)
   bool pair_rate_ = false;          // [sph] pair_viscosity = "pair_shear_rate" with a Bingham material
@@ -194,7 +199,7 @@ class SphSystem {
   std::vector<char> held_;            // fluid particles held by an inflow during the implicit step
   int implicit_iterations_max_ = 0;
   double implicit_work_ = 0.0;  // see take_implicit_viscous_work
-  mutable std::array<std::vector<double>, 4> diag_;  // reused buffers of the diagnostics
+  mutable std::array<std::vector<double>, 5> diag_;  // reused buffers of the diagnostics
   std::vector<std::int64_t> scratch_id_;
   long long pairs_ = 0;
   std::vector<InflowSource> inflows_;
