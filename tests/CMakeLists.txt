@@ -66,6 +66,25 @@ add_test(NAME cli_terrain_run
           -DEXIT=0 "-DCONTAINS=# terrain: ;plane_10deg.asc (AAIGrid), 21 x 9 cells of 0.1 x 0.1 m;checksum;state hash"
           "-DPRESENT=${CLI_OUT}/terrain/run.json;${CLI_OUT}/terrain/terrain/snapshots.xdmf" "-DCLEAN=${CLI_OUT}/terrain" -P ${CLI_SCRIPT})
 set_tests_properties(cli_bad_terrain_exit_2 cli_terrain_run PROPERTIES LABELS unit)
+# The G62 stand-in terrain: the generator writes, byte for byte, the grid the g62_fan case runs on;
+# an option out of its range is refused (exit 2) and writes nothing.
+add_test(NAME cli_g62_terrain
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};g62-terrain;--out;${CLI_OUT}/g62/g62_terrain.asc"
+          -DEXIT=0 "-DCONTAINS=400 x 241 cells of 5 m;channel_gradient = 0.34"
+          "-DSAME=${CLI_OUT}/g62/g62_terrain.asc;${CMAKE_SOURCE_DIR}/verification/g62_fan/g62_terrain.asc"
+          "-DCLEAN=${CLI_OUT}/g62" -P ${CLI_SCRIPT})
+add_test(NAME cli_g62_terrain_bad_option_exit_2
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};g62-terrain;--out;${CLI_OUT}/g62_bad/x.asc;--bend-radius;5"
+          -DEXIT=2 "-DCONTAINS=bend-radius" "-DABSENT=${CLI_OUT}/g62_bad/x.asc" "-DCLEAN=${CLI_OUT}/g62_bad" -P ${CLI_SCRIPT})
+set_tests_properties(cli_g62_terrain cli_g62_terrain_bad_option_exit_2 PROPERTIES LABELS unit)
+# A real DEM (issue 18, item 8): the Colima example runs to its end with its run-out maps
+# (minutes: heavy).
+add_test(NAME example_colima_debris
+  COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;${CMAKE_SOURCE_DIR}/examples/colima_debris.toml;--quiet;--out;${CLI_OUT}/colima"
+          -DEXIT=0 "-DCONTAINS=state hash"
+          "-DPRESENT=${CLI_OUT}/colima/maps/deposit_thickness.tif;${CLI_OUT}/colima/maps/speed_max.tif;${CLI_OUT}/colima/run.json"
+          "-DCLEAN=${CLI_OUT}/colima" -P ${CLI_SCRIPT})
+set_tests_properties(example_colima_debris PROPERTIES LABELS heavy RUN_SERIAL TRUE)
 add_test(NAME cli_missing_scene_exit_2
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};run;no_such_scene.toml;--out;${CLI_OUT}/missing"
           -DEXIT=2 "-DCONTAINS=no_such_scene.toml" "-DABSENT=${CLI_OUT}/missing" -P ${CLI_SCRIPT})

@@ -104,7 +104,8 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
   records_.resize(n);
   const long count = static_cast<long>(n);
   const bool rigid = !triangles_.empty(), moving = deformable_ >= 0 && !faces_.empty();
-#pragma omp parallel for schedule(static)
+  double steepest = 1.0;  // the largest 1 / n_z^2 under a particle near a height field
+#pragma omp parallel for schedule(static) reduction(max : steepest)
   for (long i = 0; i < count; ++i) {
     Record rec;  // friction forces are set by the kicks that follow
     const Vec3 p(x[i], y[i], z[i]);
@@ -163,6 +164,9 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
       TerrainPoint below;
       if (!terrain_below(surfaces_[hs].height, p.x(), p.y(), below)) continue;
       const double gap = p.z() - below.z;
+      // The penalty's stiffness along the normal, k / n_z^2, where a particle is or may be next
+      // step (within two thicknesses): the stable step's share of the contact.
+      if (std::fabs(gap) < 2.0 * thickness_) steepest = std::max(steepest, 1.0 / (below.normal.z() * below.normal.z()));
       // Within the thickness on either side, as for triangles: deeper is not a contact.
       if (!(std::fabs(gap) < thickness_) || rec.count == max_contacts) continue;
       const int slot = rec.count++;
@@ -197,6 +201,7 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
     }
     records_[i] = rec;
   }
+  active_penalty_factor_ = steepest;
 }
 
 void ParticleSurfaceContact::friction(std::size_t n, double dt, const double* mass, double* vx, double* vy,
@@ -296,9 +301,15 @@ long ParticleSurfaceContact::contacts() const {
 }
 
 double ParticleSurfaceContact::max_stiffness_over(double mass) const {
-  // A height field's vertical-gap penalty is stiffer along the normal by 1 + |grad z|^2.
+  // A height field's vertical-gap penalty is stiffer along the normal by 1 + |grad z|^2 = 1 / n_z^2:
+  // by the steepest cell under a particle near it at the last rates (a DEM's steepest cell, a
+  // cliff of 80 degrees in the Colima DEM, may lie far from the flow), never more than the
+  // terrain's steepest.
   double k = 0.0;
-  for (std::size_t s = 0; s < surfaces_.size(); ++s) k = std::max(k, surfaces_[s].stiffness * penalty_factor_[s]);
+  for (std::size_t s = 0; s < surfaces_.size(); ++s) {
+    const double factor = surfaces_[s].height.nx > 0 ? std::min(penalty_factor_[s], active_penalty_factor_) : 1.0;
+    k = std::max(k, surfaces_[s].stiffness * factor);
+  }
   return k / mass;
 }
 

@@ -116,6 +116,7 @@ class ParticleSurfaceContact {
   std::vector<ContactSurface> surfaces_;
   std::vector<int> height_surfaces_;  // the surfaces that are height fields
   std::vector<double> penalty_factor_;  // per surface: its stiffest normal penalty over k_p (1 but for height fields)
+  double active_penalty_factor_ = 1.0;  // the same under the particles near a height field, at the last rates
   std::vector<Triangle> triangles_;
   double thickness_;
   BoxBins bins_;  // static grid of the triangles

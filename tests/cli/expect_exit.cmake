@@ -1,7 +1,7 @@
 # Runs a command and checks its exit code, that stderr/stdout contain given texts, and which
 # paths exist afterwards. Used by the CLI tests in tests/CMakeLists.txt.
 #   -DCOMMAND="a;b;c" -DEXIT=2 -DCONTAINS="text1;text2" -DABSENT="path" -DPRESENT="path1;path2"
-#   -DCLEAN="path" (removed before the run)
+#   -DCLEAN="path" (removed before the run) -DSAME="fileA;fileB" (byte for byte the same afterwards)
 if(DEFINED CLEAN)
   file(REMOVE_RECURSE ${CLEAN})
 endif()
@@ -26,4 +26,10 @@ foreach(path IN LISTS PRESENT)
     message(FATAL_ERROR "${path} is missing")
   endif()
 endforeach()
+if(DEFINED SAME)
+  execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files ${SAME} RESULT_VARIABLE differ)
+  if(NOT differ EQUAL 0)
+    message(FATAL_ERROR "these files differ: ${SAME}")
+  endif()
+endif()
 message(STATUS "ok: exit ${rc}\n${all}")
