@@ -141,7 +141,7 @@ void declare_options(CLI::App& app, CliOptions& o) {
                   "bless results of a build from uncommitted code (its revision cannot be checked out)");
 
   o.bench = app.add_subcommand("bench", "run benchmarks (throughput), write reports/benchmarks and the report");
-  o.bench->add_option("benchmarks", o.bench_names, "benchmarks to run (default: all; known: dambreak)");
+  o.bench->add_option("benchmarks", o.bench_names, "benchmarks to run (default: all; known: dambreak, cfl_sweep, fdem_dam, g62_window)");
   o.bench->add_option("--reports", o.reports_dir, "report folder (default: <root>/reports)");
   o.bench->add_option("--root", o.root, "source tree");
   o.bench->add_option("--repeats", o.repeats, "runs per figure; the median is reported")->check(CLI::PositiveNumber);

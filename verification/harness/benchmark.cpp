@@ -242,17 +242,98 @@ int bench_fdem_dam(const BenchOptions& o) {
   return 0;
 }
 
+// The G62 flow at the paper's 0.6 m (verification/g62_fan/g62.toml): a window of the first 20 s
+// of flow (5 s with --quick), its wall time per simulated second and cost per particle-step, and
+// the wall time of the whole 240 s run projected from them: the particles in the domain follow
+// the hydrograph exactly (N(t) = V(t) / dp^3, all of it after 120 s), the step stays the
+// window's mean (the acoustic limit, c0 = 320 m/s, dominates the flow's speed), and the cost per
+// particle-step stays the window's (the dam break's cost per particle-step is flat to within 15 %
+// from 10k to 128k particles, benchmark dambreak). A window at the hydrograph's peak would need
+// the first 60 s simulated first (hours; there is no restart yet).
+int bench_g62_window(const BenchOptions& o) {
+  const auto scene_file = o.root / "verification" / "g62_fan" / "g62.toml";
+  const auto out = o.reports_dir / "benchmarks" / "g62_window";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  const Scene base = read_scene(scene_file);
+  const double dp = 0.6, window = o.quick ? 5.0 : 20.0;
+  const MaterialParams& m = *base.material;
+  const double stiffness = 10.0 * m.reference_density * m.sound_speed * m.sound_speed * dp;  // as g62_fan
+  const Scene scene = read_scene(scene_file, SceneUse::run,
+                                 {"sph.dp=" + num(dp), "terrain.stiffness=" + num(stiffness), "run.end_time=" + num(window),
+                                  "output.snapshots=false", "output.snapshot_interval=0"});
+  RunOptions ro;
+  ro.quiet = true;
+  ro.threads = 0;
+  ro.out_dir = out / "run";
+  const RunSummary s = run_scene(scene, ro);
+  const double stepping = s.record["stepping_s"].get<double>();
+  // Particle-steps of the window from the series rows (1 s apart): N at a row times the steps of
+  // the second before it, at the window's mean step (a row's own dt is the step cut short to
+  // land on the row's time).
+  const CsvTable series = read_csv(ro.out_dir / "series.csv");
+  const auto time = series.values("time [s]"), fluid = series.values("fluid_particles");
+  const double dt = window / static_cast<double>(s.steps);
+  double particle_steps = 0.0;
+  for (std::size_t k = 1; k < time.size(); ++k) particle_steps += fluid[k] * (time[k] - time[k - 1]) / dt;
+  const double cost = stepping / particle_steps;  // s per particle-step
+  // The whole run: sum over steps of N(t) = (1/dt) * integral of N over 0..end.
+  const InflowParams& f = base.inflows.at(0);
+  const double volume = f.triangular_volume, duration = f.triangular_duration, peak = f.triangular_peak_time;
+  const double end = base.run.end_time;
+  auto released = [&](double t) {  // V(t) of the triangular hydrograph
+    if (t <= 0.0) return 0.0;
+    if (t >= duration) return volume;
+    const double qp = 2.0 * volume / duration;
+    if (t <= peak) return 0.5 * qp * t * t / peak;
+    const double r = duration - t;
+    return volume - 0.5 * qp * r * r / (duration - peak);
+  };
+  double integral = 0.0;  // particle-seconds
+  const int n = 24000;
+  for (int k = 0; k < n; ++k) integral += released((k + 0.5) * end / n) / (dp * dp * dp) * end / n;
+  const double projected = cost * integral / dt;
+  const double per_second = s.wall_s / window;
+  std::filesystem::remove_all(out / "run");
+  write_json(out / "result.json",
+             {{"benchmark", "g62_window"},
+              {"program", program_info()},
+              {"cores", omp_get_num_procs()},
+              {"threads", s.threads},
+              {"description", "the G62 flow at dp = 0.6 m, the first " + num(window) + " s, projected to the " +
+                                  num(end) + " s run"},
+              {"window_s", window},
+              {"wall_s", s.wall_s},
+              {"steps", s.steps},
+              {"mean_dt", dt},
+              {"particles_at_end_of_window", s.record["fluid_particles"].get<long>()},
+              {"wall_per_simulated_second", per_second},
+              {"cost_per_particle_step_s", cost},
+              {"particle_steps_window", particle_steps},
+              {"projected_particle_steps", integral / dt},
+              {"projected_wall_s", projected},
+              {"projected_wall_h", projected / 3600.0},
+              {"target_h", 4.0}});
+  std::fprintf(stderr,
+               "[bench] g62 dp 0.6 m: %.0f s of flow in %.0f s on %d threads (%.1f s per simulated s, %ld particles at "
+               "the end); %.3g s per particle-step; the %.0f s run projected at %.2f h\n",
+               window, s.wall_s, s.threads, per_second, s.record["fluid_particles"].get<long>(), cost, end,
+               projected / 3600.0);
+  return 0;
+}
+
 }  // namespace
 
 int run_benchmarks(const std::vector<std::string>& names, const BenchOptions& options) {
-  const std::vector<std::string> known = {"dambreak", "cfl_sweep", "fdem_dam"};
+  const std::vector<std::string> known = {"dambreak", "cfl_sweep", "fdem_dam", "g62_window"};
   const std::vector<std::string> selected = names.empty() ? known : names;
   for (const auto& n : selected) {
     SPHFDEM_REQUIRE(input, std::find(known.begin(), known.end(), n) != known.end(),
-                    "unknown benchmark \"" << n << "\"; known: dambreak, cfl_sweep, fdem_dam");
+                    "unknown benchmark \"" << n << "\"; known: dambreak, cfl_sweep, fdem_dam, g62_window");
     if (n == "dambreak") bench_dambreak(options);
     if (n == "cfl_sweep") bench_cfl_sweep(options);
     if (n == "fdem_dam") bench_fdem_dam(options);
+    if (n == "g62_window") bench_g62_window(options);
   }
   return 0;
 }

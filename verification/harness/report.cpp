@@ -117,7 +117,8 @@ std::string render_plot(const std::filesystem::path& dir, const Plot& plot) {
     const PlotSeries& s = plot.series[i];
     const CsvTable table = read_csv(dir / s.csv);
     const std::size_t cx = table.column(s.x) + 1, cy = table.column(s.y) + 1;
-    gp << (i ? ", \\\n     " : "") << quote_gnuplot(s.csv) << " skip 1 using " << cx << ":" << cy << " with "
+    const std::string cz = s.z.empty() ? std::string() : ":" + std::to_string(table.column(s.z) + 1);
+    gp << (i ? ", \\\n     " : "") << quote_gnuplot(s.csv) << " skip 1 using " << cx << ":" << cy << cz << " with "
        << s.style << " lw 2 " << (s.label.empty() ? std::string("notitle") : "title " + quote_gnuplot(s.label));
   }
   gp << "\n";
@@ -496,6 +497,22 @@ SummaryStatus write_summary_and_report(const std::filesystem::path& reports_dir)
     md << "\nCost per element-step, finest over coarsest mesh: "
        << fmt(b["cost_per_element_step_largest_over_smallest"].get<double>())
        << "; 2 threads over 1 on the finest: " << fmt(b["speedup_2_threads_largest"].get<double>()) << ".\n";
+  }
+  const auto g62 = reports_dir / "benchmarks" / "g62_window" / "result.json";
+  if (std::filesystem::exists(g62)) {
+    const auto b = read_json(g62);
+    md << "\n## Benchmark: the G62 flow at the paper's 0.6 m\n\n" << b["description"].get<std::string>()
+       << ". Measured on " << b["cores"] << " cores, " << b["threads"] << " threads, with "
+       << b["program"]["compiler"].get<std::string>() << ", flags `" << b["program"]["flags"].get<std::string>()
+       << "` (revision " << b["program"]["git_revision"].get<std::string>() << ").\n\n"
+       << "| window [s] | wall [s] | steps | particles at its end | wall per simulated second [s] | s per particle-step | "
+          "projected whole run [h] | target [h] |\n|---|---|---|---|---|---|---|---|\n"
+       << "| " << fmt(b["window_s"].get<double>()) << " | " << fmt(b["wall_s"].get<double>()) << " | " << b["steps"]
+       << " | " << b["particles_at_end_of_window"] << " | " << fmt(b["wall_per_simulated_second"].get<double>()) << " | "
+       << fmt(b["cost_per_particle_step_s"].get<double>()) << " | " << fmt(b["projected_wall_h"].get<double>()) << " | "
+       << fmt(b["target_h"].get<double>()) << " |\n\nThe projection takes the window's cost per particle-step and "
+          "mean step over the whole run, with the particles in the domain following the hydrograph "
+          "(`verification/harness/benchmark.cpp`, bench_g62_window).\n";
   }
   write_text_atomically(reports_dir / "report.md", md.str());
   return out;
