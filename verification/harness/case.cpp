@@ -13,6 +13,7 @@ CaseResult run_block_impact(const CaseContext&);
 CaseResult run_fdem_dam(const CaseContext&);
 CaseResult run_hydrostatic_wall(const CaseContext&);
 CaseResult run_moriguchi_flume(const CaseContext&);
+CaseResult run_g62_fan(const CaseContext&);
 
 const std::vector<CaseInfo>& all_cases() {
   static const std::vector<CaseInfo> cases = {
@@ -33,6 +34,8 @@ const std::vector<CaseInfo>& all_cases() {
        &run_hydrostatic_wall, true},
       {"moriguchi_flume", "dry sand down a 45-degree flume onto a rigid plate: impact force against the experiment",
        &run_moriguchi_flume, true},
+      {"g62_fan", "the G62 debris flow without a dam on the stand-in terrain: the fan against the field's",
+       &run_g62_fan, true},
   };
   return cases;
 }

@@ -34,6 +34,7 @@ struct PlotSeries {
   std::string x, y;   // column names
   std::string label;
   std::string style = "lines";  // gnuplot style: lines, points, linespoints
+  std::string z = "";           // a third column (a map: x, y and a colour), empty for curves
 };
 
 struct Plot {
