@@ -242,9 +242,9 @@ const SectionBinding<InflowParams>& inflow_binding() {
   static const auto binding = [] {
     SectionBinding<InflowParams> b("inflow",
                                    "[[inflow]]: particles released through a rectangle at a speed, following Q(t); "
-                                   "each moves at the release velocity until it has travelled one kernel support. "
-                                   "Experimental: spray thrown clear of the flow can fall below [sph] density_min_ratio "
-                                   "and stop the run (exit 3)",
+                                   "each moves at the release velocity until it has travelled one kernel support; "
+                                   "particles that leave the [domain] are removed and booked (series: released, in "
+                                   "the domain, removed)",
                                    true);
     b.text("name", &InflowParams::name, std::string(), "a name for messages and outputs")
         .vec3("center", &InflowParams::center, "m", Range::any(), std::nullopt, "centre of the release rectangle")
