@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <string>
 
 #include "core/random.hpp"
 #include "geometry/block_mesh.hpp"
@@ -239,6 +241,46 @@ TEST(ImplicitViscosity, AWeaklyViscousSlideMatchesTheExplicitRun) {
     for (double v : imbalance) worst = std::max(worst, std::fabs(v));
     EXPECT_LT(worst / scale, 1e-3) << rheology << ": worst imbalance " << worst << " J of " << scale << " J";
   }
+}
+
+// A nearly rigid block held by friction on a 10-degree slope (mu = 0.3 > tan 10 deg; the frame
+// is the slope's, gravity tilted, the bed a flat surface), its viscous term implicit. It does not
+// accelerate, so its momentum balance asks the bed's tangential reaction to carry the weight's
+// tangential component, W sin 10 deg. The reported friction used to be the last kick's alone,
+// while the step's first kick, on the velocity the implicit solve hands the stuck particles,
+// takes a share of it too.
+TEST(SurfaceForce, FrictionHoldingABlockOnASlopeBalancesItsWeight) {
+  const double theta = 10.0 * M_PI / 180.0, g = 9.81;
+  char body[96];
+  std::snprintf(body, sizeof body, "body_acceleration = [%.17g, 0.0, %.17g]\n", g * std::sin(theta), -g * std::cos(theta));
+  const std::string scene =
+      std::string("[run]\nend_time = 0.3\nthreads = 1\n[output]\nseries_interval = 0.005\nsnapshot_interval = 0.0\n"
+                  "[material]\neos = \"tait\"\nreference_density = 1000.0\nsound_speed = 20.0\nrheology = \"bingham\"\n"
+                  "yield_stress = 1.0e5\neta0 = 1.0e6\nconsistency = 1.0\n"
+                  "[sph]\ndp = 0.02\nartificial_viscosity = 0.1\nviscosity_integration = \"implicit\"\n") +
+      body +
+      "[domain]\nmin = [-0.1, -0.1, -0.1]\nmax = [0.3, 0.2, 0.2]\n"
+      "[[fluid_box]]\nmin = [0.0, 0.0, 0.0]\nmax = [0.1, 0.1, 0.06]\n"
+      "[[surface]]\nname = \"bed\"\nkind = \"rectangle\"\ncorner = [-0.1, -0.1, 0.0]\nedge1 = [0.4, 0.0, 0.0]\n"
+      "edge2 = [0.0, 0.3, 0.0]\nfriction = 0.3\n";
+  test::TempDir dir("held_block");
+  RunOptions o;
+  o.quiet = true;
+  o.threads = 1;
+  o.out_dir = dir.path();
+  const RunSummary run = run_scene(read_scene_string(scene, "held.toml"), o);
+  const double weight = run.record["fluid_particles"].get<double>() * 1000.0 * 0.02 * 0.02 * 0.02 * g;
+  const CsvTable s = read_csv(dir / "series.csv");
+  const auto time = s.values("time [s]"), fx = s.values("force_bed_x [N]"), fz = s.values("force_bed_z [N]");
+  // The mean over the second half, after the landing on the penalty springs has rung down.
+  double tangential = 0.0, normal = 0.0, rows = 0.0;
+  for (std::size_t i = 0; i < time.size(); ++i) {
+    if (time[i] < 0.15) continue;
+    tangential += fx[i], normal -= fz[i], rows += 1.0;
+  }
+  tangential /= rows, normal /= rows;
+  EXPECT_NEAR(tangential, weight * std::sin(theta), 0.01 * weight * std::sin(theta));
+  EXPECT_NEAR(normal, weight * std::cos(theta), 0.01 * weight * std::cos(theta));
 }
 
 }  // namespace

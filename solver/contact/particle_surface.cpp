@@ -213,6 +213,26 @@ void ParticleSurfaceContact::friction(std::size_t n, double dt, const double* ma
     }
   }
   frictional_work_ += pairwise_sum(work_);
+  // The kick's friction impulse on each surface, m dv = F dt summed in particle order.
+  friction_impulse_.resize(surfaces_.size(), Vec3::Zero());
+  if (dt > 0.0) friction_time_ += dt;
+  for (std::size_t s = 0; s < surfaces_.size(); ++s) {
+    if (!(surfaces_[s].friction > 0.0) || !(dt > 0.0)) continue;
+    for (auto& v : impulse_terms_) v.assign(static_cast<std::size_t>(count), 0.0);
+    for (long i = 0; i < count; ++i) {
+      if (guided_until && t < guided_until[i]) continue;  // skipped above: its record is not this kick's
+      const Record& r = records_[i];
+      for (int k = 0; k < r.count; ++k)
+        if (r.surface[k] == static_cast<int>(s))
+          for (int d = 0; d < 3; ++d) impulse_terms_[d][i] += dt * r.friction_force[k][d];
+    }
+    for (int d = 0; d < 3; ++d) friction_impulse_[s][d] += pairwise_sum(impulse_terms_[d]);
+  }
+}
+
+void ParticleSurfaceContact::begin_step() {
+  friction_impulse_.assign(surfaces_.size(), Vec3::Zero());
+  friction_time_ = 0.0;
 }
 
 void ParticleSurfaceContact::remove_particles(const std::vector<char>& gone) { erase_flagged(records_, gone); }
@@ -232,11 +252,12 @@ Vec3 ParticleSurfaceContact::surface_force(std::size_t s) const {
     const Record& r = records_[i];
     for (int k = 0; k < r.count; ++k) {
       if (r.surface[k] != static_cast<int>(s)) continue;
-      const Vec3 on_particle = r.fn[k] * r.normal[k] + r.friction_force[k];
-      for (int d = 0; d < 3; ++d) f[d][i] = -on_particle[d];  // the particle pushes the surface back
+      for (int d = 0; d < 3; ++d) f[d][i] = -r.fn[k] * r.normal[k][d];  // the particle pushes the surface back
     }
   }
-  return Vec3(pairwise_sum(f[0]), pairwise_sum(f[1]), pairwise_sum(f[2]));
+  Vec3 total(pairwise_sum(f[0]), pairwise_sum(f[1]), pairwise_sum(f[2]));
+  if (friction_time_ > 0.0 && s < friction_impulse_.size()) total -= friction_impulse_[s] / friction_time_;
+  return total;
 }
 
 double ParticleSurfaceContact::add_node_reactions(double* f, const double* inverse_mass) {

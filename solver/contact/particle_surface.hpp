@@ -71,6 +71,9 @@ class ParticleSurfaceContact {
   // guided_until may be null.
   void friction(std::size_t n, double dt, const double* mass, double* vx, double* vy, double* vz,
                 const double* guided_until = nullptr, double t = 0.0);
+  // Starts a step: the friction impulse of the kicks from here on is what surface_force
+  // reports (see there). Changes no particle.
+  void begin_step();
 
   // Follows the fluid particles' reordering (order[i] is the old index of new particle i).
   void permute(const std::vector<std::uint32_t>& order, std::size_t fluid);
@@ -79,7 +82,12 @@ class ParticleSurfaceContact {
 
   std::size_t surfaces() const { return surfaces_.size(); }
   const ContactSurface& surface(std::size_t s) const { return surfaces_[s]; }
-  // Force the particles exert on surface s at the last rates and kick [N].
+  // Force the particles exert on surface s [N]: the normal force at the last rates, and the
+  // friction impulse of the kicks since begin_step over their total length. A step kicks twice
+  // with friction, before and after the rates that rebuild the contacts, and the last kick
+  // alone is not the friction that acted: where the implicit viscous solve hands stuck
+  // particles their neighbours' velocity, the first kick takes most of it (a block held on a
+  // 10-degree slope reported 0.35 of its weight's tangential component).
   Vec3 surface_force(std::size_t s) const;
   double frictional_work() const { return frictional_work_; }  // E_f [J]
   long contacts() const;  // particles in contact at the last rates
@@ -121,6 +129,9 @@ class ParticleSurfaceContact {
   std::vector<Record> records_;
   std::vector<double> work_;  // per particle, this kick
   double frictional_work_ = 0.0;
+  std::vector<Vec3> friction_impulse_;  // per surface, on the particles, over the kicks since begin_step [N s]
+  double friction_time_ = 0.0;          // length of those kicks [s]
+  std::vector<double> impulse_terms_[3];  // per particle, for the fixed-order sums of the impulse
   // The deformable surface: faces as node triplets, their current triangles and grid.
   int deformable_ = -1;
   std::vector<std::array<int, 3>> faces_;

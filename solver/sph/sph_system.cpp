@@ -410,6 +410,7 @@ void SphSystem::predict(double dt, double t) {
 void SphSystem::mark_step_start() {
   // Taken before the step's first kick: v - dt/2 a after it is not the start velocity where the
   // kick's friction stopped a particle, or where a particle's guidance ended.
+  if (contact_) contact_->begin_step();  // the reported friction is this step's kicks'
   start_valid_ = implicit_ && viscous_material();
   if (!start_valid_) return;
   const ParticleArrays& P = p_;
