@@ -264,11 +264,7 @@ TEST(SurfaceForce, FrictionHoldingABlockOnASlopeBalancesItsWeight) {
       "[[surface]]\nname = \"bed\"\nkind = \"rectangle\"\ncorner = [-0.1, -0.1, 0.0]\nedge1 = [0.4, 0.0, 0.0]\n"
       "edge2 = [0.0, 0.3, 0.0]\nfriction = 0.3\n";
   test::TempDir dir("held_block");
-  RunOptions o;
-  o.quiet = true;
-  o.threads = 1;
-  o.out_dir = dir.path();
-  const RunSummary run = run_scene(read_scene_string(scene, "held.toml"), o);
+  const RunSummary run = run_scene(read_scene_string(scene, "held.toml"), RunOptions{dir.path(), 1, true});
   const double weight = run.record["fluid_particles"].get<double>() * 1000.0 * 0.02 * 0.02 * 0.02 * g;
   const CsvTable s = read_csv(dir / "series.csv");
   const auto time = s.values("time [s]"), fx = s.values("force_bed_x [N]"), fz = s.values("force_bed_z [N]");

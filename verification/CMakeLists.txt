@@ -12,6 +12,7 @@ add_library(sphfdem_verification
   cohesive_single_element/check.cpp
   fdem_patch/check.cpp
   block_impact/check.cpp
+  terrain_contact/check.cpp
   fdem_dam/check.cpp
   hydrostatic_wall/check.cpp
   moriguchi_flume/check.cpp

@@ -10,6 +10,7 @@ CaseResult run_poiseuille_bingham(const CaseContext&);
 CaseResult run_cohesive_single_element(const CaseContext&);
 CaseResult run_fdem_patch(const CaseContext&);
 CaseResult run_block_impact(const CaseContext&);
+CaseResult run_terrain_contact(const CaseContext&);
 CaseResult run_fdem_dam(const CaseContext&);
 CaseResult run_hydrostatic_wall(const CaseContext&);
 CaseResult run_moriguchi_flume(const CaseContext&);
@@ -27,6 +28,8 @@ const std::vector<CaseInfo>& all_cases() {
        false},
       {"block_impact", "a block dropped onto a fixed slab: block contact (penetration, energy, rest)",
        &run_block_impact, false},
+      {"terrain_contact", "a rigid block on a 10 and a 35 degree plane, height field and STL: contact reactions, rest, sliding",
+       &run_terrain_contact, false},
       {"fdem_dam", "the paper's 150 x 20 x 4 m check dam of Voronoi blocks under its own weight", &run_fdem_dam,
        false},
       {"hydrostatic_wall", "water at rest against a wall of tetrahedra: SPH-FDEM contact force and energy budget",
