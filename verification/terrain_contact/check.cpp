@@ -185,7 +185,12 @@ BlockRun run_block(const CaseContext& ctx, const Slope& slope, bool stl) {
   SPHFDEM_REQUIRE(input, !scene.sph->hydrostatic_start,
                   scene.where("sph.hydrostatic_start") << "terrain_contact takes the particles' masses as rho0 dp^3");
   b.g = -body[2], b.dp = dp;
-  const RunOptions opt = case_run_options(ctx, runs / b.tag);
+  // One thread whatever the harness's count (the results are the same, DESIGN.md §4): 500
+  // particles are too few to share, and the implicit solve's ~2000 BiCGSTAB iterations a step
+  // are each a parallel region. Two threads took 98 s for hf_10deg against 23 s on one, and
+  // beside another job on a 2-core machine over 400 s.
+  RunOptions opt = case_run_options(ctx, runs / b.tag);
+  opt.threads = 1;
   const RunSummary run = run_scene(scene, opt);
   b.hash = run.state_hash, b.steps = run.steps, b.threads = run.threads, b.wall_s = run.wall_s, b.dt = run.dt;
   b.particles = run.record["fluid_particles"].get<long>();
