@@ -220,15 +220,17 @@ CaseResult run_g62_fan(const CaseContext& ctx) {
   CaseResult r;
   r.description = "the G62 debris flow without a dam on the stand-in terrain: the fan against the field's";
   // 1. The terrain: the committed grid must be what the generator writes from its parameters.
+  //    GDAL reads an ESRI ASCII grid as 32-bit floats (its default for decimal grids), so the
+  //    generator's heights are compared rounded the same way: exactly.
   const G62TerrainParams gp;
   const DemRaster generated = g62_terrain(gp);
   const DemRaster committed = read_dem_raster(ctx.case_dir / "g62_terrain.asc");
   double terrain_diff = committed.nx == generated.nx && committed.ny == generated.ny ? 0.0 : INFINITY;
   for (std::size_t c = 0; std::isfinite(terrain_diff) && c < generated.z.size(); ++c)
-    terrain_diff = std::max(terrain_diff, std::fabs(generated.z[c] - committed.z[c]));
-  r.metrics.push_back({"terrain_against_generator", terrain_diff, 0.0, 0.0, 1e-9, "max", "m", "exact",
-                       "largest height difference between g62_terrain.asc and `sphfdem g62-terrain` with the "
-                       "parameters of README.md"});
+    terrain_diff = std::max(terrain_diff, std::fabs(static_cast<double>(static_cast<float>(generated.z[c])) - committed.z[c]));
+  r.metrics.push_back({"terrain_against_generator", terrain_diff, 0.0, 0.0, 0.0, "max", "m", "exact",
+                       "largest height difference between g62_terrain.asc as GDAL reads it (32-bit floats) and "
+                       "`sphfdem g62-terrain` with the parameters of README.md, rounded alike"});
   const Thalweg thalweg = g62_thalweg(gp);
   const ExitFrame frame{thalweg.x.back(), thalweg.y.back(), thalweg.exit_dx, thalweg.exit_dy};
 
