@@ -260,7 +260,7 @@ void ParticleSurfaceContact::permute(const std::vector<std::uint32_t>& order, st
   records_.swap(next);
 }
 
-Vec3 ParticleSurfaceContact::surface_force(std::size_t s) const {
+Vec3 ParticleSurfaceContact::surface_normal_force(std::size_t s) const {
   std::vector<double> f[3];
   for (auto& v : f) v.assign(records_.size(), 0.0);
   for (std::size_t i = 0; i < records_.size(); ++i) {
@@ -270,7 +270,15 @@ Vec3 ParticleSurfaceContact::surface_force(std::size_t s) const {
       for (int d = 0; d < 3; ++d) f[d][i] = -r.fn[k] * r.normal[k][d];  // the particle pushes the surface back
     }
   }
-  Vec3 total(pairwise_sum(f[0]), pairwise_sum(f[1]), pairwise_sum(f[2]));
+  return Vec3(pairwise_sum(f[0]), pairwise_sum(f[1]), pairwise_sum(f[2]));
+}
+
+Vec3 ParticleSurfaceContact::surface_friction_impulse(std::size_t s) const {
+  return s < friction_impulse_.size() ? Vec3(-friction_impulse_[s]) : Vec3(Vec3::Zero());
+}
+
+Vec3 ParticleSurfaceContact::surface_force(std::size_t s) const {
+  Vec3 total = surface_normal_force(s);
   if (friction_time_ > 0.0 && s < friction_impulse_.size()) total -= friction_impulse_[s] / friction_time_;
   return total;
 }

@@ -89,6 +89,11 @@ class ParticleSurfaceContact {
   // particles their neighbours' velocity, the first kick takes most of it (a block held on a
   // 10-degree slope reported 0.35 of its weight's tangential component).
   Vec3 surface_force(std::size_t s) const;
+  // The penalty (normal) part of it at the last rates [N], and the friction impulse of the
+  // kicks since begin_step on the surface [N s]: with them an observer sums the contact's
+  // exact impulse over the steps (the kicks apply F(t) dt/2 and F(t + dt) dt/2).
+  Vec3 surface_normal_force(std::size_t s) const;
+  Vec3 surface_friction_impulse(std::size_t s) const;
   double frictional_work() const { return frictional_work_; }  // E_f [J]
   long contacts() const;  // particles in contact at the last rates
   // Largest k_p / m over the particles of mass m: the contact's share of the stable step.

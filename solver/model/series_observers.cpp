@@ -49,10 +49,15 @@ bool is_surface(const ParticleSurfaceContact* contact, const std::string& name) 
 // the wall particles a surface's structure carries; the contacts; and E_f, the frictional work.
 class SurfaceObserver final : public SeriesObserver {
  public:
-  explicit SurfaceObserver(const SphSystem& sph) : sph_(sph), contact_(*sph.surface_contact()) {}
+  explicit SurfaceObserver(const SphSystem& sph)
+      : sph_(sph), contact_(*sph.surface_contact()), impulse_(contact_.surfaces(), Vec3::Zero()) {
+    for (std::size_t k = 0; k < contact_.surfaces(); ++k) normal_before_.push_back(contact_.surface_normal_force(k));
+  }
   void columns(std::vector<std::string>& c) const override {
     for (std::size_t k = 0; k < contact_.surfaces(); ++k)
       for (const char* axis : {"x", "y", "z"}) c.push_back("force_" + contact_.surface(k).name + "_" + axis + " [N]");
+    for (std::size_t k = 0; k < contact_.surfaces(); ++k)
+      for (const char* axis : {"x", "y", "z"}) c.push_back("impulse_" + contact_.surface(k).name + "_" + axis + " [N s]");
     c.push_back("surface_contacts");
     c.push_back("frictional_work [J]");
   }
@@ -63,13 +68,26 @@ class SurfaceObserver final : public SeriesObserver {
         if (sph_.wall_group_name(g) == contact_.surface(k).name) f += sph_.wall_group_force(g);
       v.insert(v.end(), {f.x(), f.y(), f.z()});
     }
+    // The contact's impulse on each surface since the start, summed over every step: its change
+    // over a window is the window's mean force times its length, exactly, where the rows'
+    // instantaneous forces sample a ringing contact (penalty and friction; wall particles of
+    // the same name are not in it).
+    for (const Vec3& j : impulse_) v.insert(v.end(), {j.x(), j.y(), j.z()});
     v.push_back(static_cast<double>(contact_.contacts()));
     v.push_back(contact_.frictional_work());
+  }
+  void after_step(double dt) override {
+    for (std::size_t k = 0; k < contact_.surfaces(); ++k) {
+      const Vec3 now = contact_.surface_normal_force(k);
+      impulse_[k] += 0.5 * dt * (normal_before_[k] + now) + contact_.surface_friction_impulse(k);
+      normal_before_[k] = now;
+    }
   }
 
  private:
   const SphSystem& sph_;
   const ParticleSurfaceContact& contact_;
+  std::vector<Vec3> impulse_, normal_before_;
 };
 
 // Wall boxes that report it: the flow's force on their particles. A wall group named as a

@@ -203,7 +203,9 @@ BlockRun run_block(const CaseContext& ctx, const Slope& slope, bool stl) {
   const std::string name = stl ? "ground" : "terrain";
   const auto time = s.values("time [s]"), vx = s.values("mean_vx [m/s]"), contacts = s.values("surface_contacts");
   const auto fx = s.values("force_" + name + "_x [N]"), fz = s.values("force_" + name + "_z [N]");
+  const auto jx = s.values("impulse_" + name + "_x [N s]"), jz = s.values("impulse_" + name + "_z [N s]");
   const double sn = std::sin(b.theta), cs = std::cos(b.theta);
+  std::size_t first = time.size();
   // Window: the run's second half, after the landing on the penalty springs (see README.md).
   double sum_t = 0.0, sum_v = 0.0, sum_tt = 0.0, sum_tv = 0.0, rows = 0.0;
   for (std::size_t i = 0; i < time.size(); ++i) {
@@ -211,12 +213,20 @@ BlockRun run_block(const CaseContext& ctx, const Slope& slope, bool stl) {
     b.time.push_back(time[i]), b.v.push_back(vx[i] / cs);
     b.n.push_back(-(fx[i] * sn + fz[i] * cs)), b.t.push_back(fx[i] * cs - fz[i] * sn);
     if (time[i] < b.from * (1.0 - 1e-9)) continue;
-    b.normal += b.n.back(), b.tangential += b.t.back(), b.contacts += contacts[i];
+    first = std::min(first, i);
+    b.contacts += contacts[i];
     sum_t += time[i], sum_v += b.v.back(), sum_tt += time[i] * time[i], sum_tv += time[i] * b.v.back();
     rows += 1.0;
   }
   SPHFDEM_VERIFY(rows >= 10.0, "terrain_contact: only " << rows << " series rows in the window of " << b.tag);
-  b.normal /= rows, b.tangential /= rows, b.contacts /= rows, b.speed = sum_v / rows;
+  // The window's mean reactions from the contact's impulse, summed over every step: the rows'
+  // instantaneous forces sample a contact that rings on its penalty springs, and their mean was
+  // off by up to 3 % of W sin(theta) where the steps did not fall on the rows.
+  const std::size_t end_row = time.size() - 1;
+  const double span = time[end_row] - time[first];
+  const double ix = (jx[end_row] - jx[first]) / span, iz = (jz[end_row] - jz[first]) / span;
+  b.normal = -(ix * sn + iz * cs), b.tangential = ix * cs - iz * sn;
+  b.contacts /= rows, b.speed = sum_v / rows;
   // Least-squares line through the downslope speed over the window: its slope is the acceleration.
   b.acceleration = (rows * sum_tv - sum_t * sum_v) / (rows * sum_tt - sum_t * sum_t);
 
