@@ -14,7 +14,8 @@ set(allowed_fdem     "core;time;geometry;contact")
 set(allowed_sph      "core;time;geometry;contact")
 set(allowed_scene    "core;geometry;fdem;sph")
 set(allowed_model    "core;time;geometry;io;contact;fdem;sph;scene")
-set(allowed_app      "core;time;geometry;io;contact;fdem;sph;scene;model;harness")
+# The CLI runs the harness, and writes the G62 stand-in terrain of its g62_fan case (g62-terrain).
+set(allowed_app      "core;time;geometry;io;contact;fdem;sph;scene;model;harness;g62_fan")
 set(folders core time geometry io contact fdem sph scene model app)
 
 if(NOT DEFINED SOURCE_DIR)
