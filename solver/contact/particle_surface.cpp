@@ -261,7 +261,8 @@ void ParticleSurfaceContact::permute(const std::vector<std::uint32_t>& order, st
 }
 
 Vec3 ParticleSurfaceContact::surface_normal_force(std::size_t s) const {
-  std::vector<double> f[3];
+  // Asked for every surface after every step (the impulse columns): reused buffers, no allocation.
+  auto& f = force_terms_;
   for (auto& v : f) v.assign(records_.size(), 0.0);
   for (std::size_t i = 0; i < records_.size(); ++i) {
     const Record& r = records_[i];

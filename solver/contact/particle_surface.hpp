@@ -146,6 +146,7 @@ class ParticleSurfaceContact {
   BoxBins moving_bins_;
   std::vector<double> node_velocity_, node_stiffness_;
   mutable std::vector<double> scratch_;  // per-particle terms of the energy sums
+  mutable std::vector<double> force_terms_[3];  // per-particle terms of surface_normal_force
 };
 
 }  // namespace sphfdem

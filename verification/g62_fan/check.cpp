@@ -208,6 +208,13 @@ FanRun run_fan(const CaseContext& ctx, double dp, const G62TerrainParams& gp, co
   return r;
 }
 
+// The front and speeds of the run at dp, written by the case and plotted twice.
+std::string front_csv(double dp) {
+  char name[48];
+  std::snprintf(name, sizeof name, "front_dp%.3g.csv", dp);
+  return name;
+}
+
 std::string fmt(const char* f, double v) {
   char b[64];
   std::snprintf(b, sizeof b, f, v);
@@ -294,11 +301,8 @@ CaseResult run_g62_fan(const CaseContext& ctx) {
                     change(coarse.peak_speed, fine.peak_speed));
 
   // 4. Outputs: the deposit map, the front and speeds, the energies.
-  for (const FanRun& run : runs) {
-    char name[48];
-    std::snprintf(name, sizeof name, "front_dp%.3g.csv", run.dp);
-    write_csv(ctx.report_dir / name, {"time_s", "front_s_m", "mean_speed_m_s", "max_speed_m_s"}, run.front);
-  }
+  for (const FanRun& run : runs)
+    write_csv(ctx.report_dir / front_csv(run.dp), {"time_s", "front_s_m", "mean_speed_m_s", "max_speed_m_s"}, run.front);
   write_csv(ctx.report_dir / "deposit.csv", {"x_m", "y_m", "thickness_m"}, fine.fan.map);
   {
     // Contour points of the terrain every 10 m around the fan (where a cell edge crosses a level).
@@ -355,13 +359,6 @@ CaseResult run_g62_fan(const CaseContext& ctx) {
   speeds.xlabel = "time [s]";
   speeds.ylabel = "speed [m/s]";
   speeds.extra = {"set arrow from graph 0, first 32 to graph 1, first 32 nohead dt 2 lc 'black'"};
-  for (const FanRun& run : runs) {
-    char name[48];
-    std::snprintf(name, sizeof name, "front_dp%.3g.csv", run.dp);
-    speeds.series.push_back({name, "time_s", "max_speed_m_s", "largest, dp " + fmt("%.3g", run.dp) + " m", "linespoints"});
-    speeds.series.push_back({name, "time_s", "mean_speed_m_s", "mean, dp " + fmt("%.3g", run.dp) + " m", "linespoints"});
-  }
-  r.plots.push_back(speeds);
   Plot front;
   front.file = "front.png";
   front.title = "G62 stand-in: front along the thalweg (the mouth at 1510 m)";
@@ -369,10 +366,12 @@ CaseResult run_g62_fan(const CaseContext& ctx) {
   front.ylabel = "distance from the inflow [m]";
   front.extra = {"set arrow from graph 0, first 1510 to graph 1, first 1510 nohead dt 2 lc 'black'"};
   for (const FanRun& run : runs) {
-    char name[48];
-    std::snprintf(name, sizeof name, "front_dp%.3g.csv", run.dp);
-    front.series.push_back({name, "time_s", "front_s_m", "dp " + fmt("%.3g", run.dp) + " m", "linespoints"});
+    const std::string name = front_csv(run.dp), size = "dp " + fmt("%.3g", run.dp) + " m";
+    speeds.series.push_back({name, "time_s", "max_speed_m_s", "largest, " + size, "linespoints"});
+    speeds.series.push_back({name, "time_s", "mean_speed_m_s", "mean, " + size, "linespoints"});
+    front.series.push_back({name, "time_s", "front_s_m", size, "linespoints"});
   }
+  r.plots.push_back(speeds);
   r.plots.push_back(front);
   Plot energy;
   energy.file = "energy.png";
