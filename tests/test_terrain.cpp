@@ -177,7 +177,7 @@ TEST(HeightField, BilinearIsExactOnAPlaneWithItsNormal) {
 // Over a curved terrain the penalty must be conservative: the work of its force around a closed
 // path inside the contact band is zero, and its depth does not jump at the cells' edges. (A
 // tangent-plane depth (z_p - z) n_z jumps where n_z does; a smoothed normal makes it continuous
-// but not a gradient: the G62 run's budget lost 6 % of the work of gravity.)
+// but not a gradient: the G62 run's budget lost 5.5-6 % of the work of gravity.)
 TEST(HeightField, ThePenaltyIsConservativeOverACurvedTerrain) {
   HeightField f;
   f.x0 = 0.0, f.y0 = 0.0, f.dx = f.dy = 5.0, f.nx = 12, f.ny = 12;

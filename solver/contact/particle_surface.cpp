@@ -158,7 +158,7 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
     // the cells of a curved terrain. (A tangent-plane distance (z_p - z) n_z jumps where n_z
     // jumps at a cell edge, threw particles off the G62 terrain at 150 m/s under the stiff
     // penalty; with a smoothed normal it stops jumping but is not a gradient, and the budget of
-    // the G62 run lost 6 % of the work of gravity.) On a plane both are the same contact.
+    // the G62 run lost 5.5-6 % of the work of gravity.) On a plane both are the same contact.
     double height_scale[max_contacts] = {1, 1, 1, 1};
     for (const int hs : height_surfaces_) {
       TerrainPoint below;
