@@ -32,6 +32,7 @@ add_library(sphfdem_solver
   sph/particle_eos.cpp
   sph/wall_extrapolation.cpp
   sph/velocity_gradient.cpp
+  sph/pair_schedule.cpp
   sph/momentum.cpp
   sph/wall_reactions.cpp
   sph/sph_system.cpp

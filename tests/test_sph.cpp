@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <map>
 #include <set>
 
 #include "core/random.hpp"
@@ -16,6 +17,7 @@
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
 #include "sph/neighbour_grid.hpp"
+#include "sph/pair_schedule.hpp"
 #include "sph/particle_arrays.hpp"
 #include "sph/rheology.hpp"
 
@@ -248,6 +250,72 @@ TEST(NeighbourGrid, MatchesBruteForceWithPeriodicWrap) {
     grid.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(),
                             [&](std::uint32_t j, double, double, double, double) { again.push_back(j); });
     EXPECT_EQ(order, again);
+  }
+}
+
+// The pair-once passes visit pair {i, j} from the particle that sorts first: over every sorted
+// position, each pair of for_each_neighbour once, with its separation from the first's side.
+TEST(NeighbourGrid, LaterNeighboursGiveEachPairOnce) {
+  const std::size_t n = 3000;
+  const RandomCloud cloud(7, n);
+  const std::vector<double>&x = cloud.x, &y = cloud.y, &z = cloud.z;
+  for (auto form : {NeighbourGrid::Form::dense, NeighbourGrid::Form::sparse}) {
+    const NeighbourGrid grid = cloud.grid(form);
+    std::map<std::pair<std::uint32_t, std::uint32_t>, std::array<double, 4>> all, once;
+    for (std::uint32_t i = 0; i < n; ++i)
+      grid.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(),
+                              [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+                                if (j != i) all[{i, j}] = {dx, dy, dz, r2};
+                              });
+    for (std::uint32_t s = 0; s < n; ++s) {
+      const std::uint32_t i = grid.sorted()[s];
+      grid.for_each_later_neighbour(s, x.data(), y.data(), z.data(),
+                                    [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
+                                      ASSERT_NE(i, j);
+                                      EXPECT_TRUE(once.insert({{std::min(i, j), std::max(i, j)}, {dx, dy, dz, r2}}).second)
+                                          << "pair " << i << "-" << j << " visited twice";
+                                      // bit for bit the separation the gather sees from i
+                                      EXPECT_EQ(all.at({i, j}), (std::array<double, 4>{dx, dy, dz, r2}));
+                                    });
+    }
+    EXPECT_EQ(2 * once.size(), all.size());
+  }
+}
+
+// The schedule's slabs of one phase run at once: no particle may be written (as an owner or as
+// the later neighbour of one) by two slabs of a phase. Every position is an owner once. Boxes
+// whose x ring has 10, 14 and 12 cells: 5 slabs (the last two would meet the first two in
+// colour, and must run alone), 7 (the last alone) and 6 (a whole number of colour rounds).
+TEST(PairSchedule, SlabsOfAPhaseWriteDisjointParticles) {
+  for (double length : {1.0, 1.41, 1.21}) {
+    const std::size_t n = 4000;
+    Random rng(11);
+    std::vector<double> x(n), y(n), z(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = rng.uniform(0, length), y[i] = rng.uniform(0, 0.8), z[i] = rng.uniform(0, 0.9);
+    NeighbourGrid grid({0.0, 0.0, 0.0}, {length, 0.8, 0.9}, {true, false, true}, 0.2);
+    grid.build(x.data(), y.data(), z.data(), n);
+    PairSchedule schedule;
+    schedule.build(grid, n);
+    EXPECT_EQ(schedule.axis(), 0);
+    const std::size_t slabs = length == 1.0 ? 5 : (length > 1.4 ? 7 : 6);
+    EXPECT_EQ(schedule.slabs(), slabs);
+    EXPECT_EQ(schedule.phases().size(), 3 + slabs % 3);
+    std::vector<int> phase_of(schedule.slabs(), -1);
+    for (std::size_t k = 0; k < schedule.phases().size(); ++k)
+      for (int slab : schedule.phases()[k]) phase_of[slab] = static_cast<int>(k);
+    std::vector<int> owned(n, 0), slab_of(n, -1);
+    schedule.run([&](std::uint32_t s, int slab) { ++owned[s], slab_of[s] = slab; });  // positions are distinct
+    EXPECT_EQ(std::count(owned.begin(), owned.end(), 1), static_cast<long>(n));
+    std::vector<std::set<int>> writers(n);
+    for (std::uint32_t s = 0; s < n; ++s) {
+      writers[grid.sorted()[s]].insert(slab_of[s]);
+      grid.for_each_later_neighbour(s, x.data(), y.data(), z.data(),
+                                    [&](std::uint32_t j, double, double, double, double) { writers[j].insert(slab_of[s]); });
+    }
+    for (std::size_t p = 0; p < n; ++p) {
+      std::set<int> phases;
+      for (int slab : writers[p]) EXPECT_TRUE(phases.insert(phase_of[slab]).second) << "particle " << p << ", length " << length;
+    }
   }
 }
 

@@ -35,6 +35,12 @@ struct LaplacianMoments {
     xxyy += xx * dy * dy, xxzz += xx * dz * dz, yyzz += yy * dz * dz;
     xxyz += xx * dy * dz, yyxz += yy * dx * dz, zzxy += zz * dx * dy;
   }
+  void merge(const LaplacianMoments& o) {
+    xxxx += o.xxxx, yyyy += o.yyyy, zzzz += o.zzzz;
+    xxxy += o.xxxy, xxxz += o.xxxz, yyyx += o.yyyx, yyyz += o.yyyz, zzzx += o.zzzx, zzzy += o.zzzy;
+    xxyy += o.xxyy, xxzz += o.xxzz, yyzz += o.yyzz;
+    xxyz += o.xxyz, yyxz += o.yyxz, zzxy += o.zzxy;
+  }
   // tr M = sum w r^4 = N_aacc.
   double trace() const { return xxxx + yyyy + zzzz + 2.0 * (xxyy + xxzz + yyzz); }
 };

@@ -11,12 +11,26 @@
 namespace sphfdem {
 
 template <class K>
-MomentumResult momentum(ParticleArrays& P, const NeighbourGrid& grid_, const K& kernel, const RateTerms& terms,
+MomentumResult momentum(ParticleArrays& P, const PairGrids& grids, const K& kernel, const RateTerms& terms,
                         const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work) {
   const long nf = static_cast<long>(P.fluid);
   const double* x = P.x.data();
   const double* y = P.y.data();
   const double* z = P.z.data();
+  const double* vx_ = P.vx.data();
+  const double* vy_ = P.vy.data();
+  const double* vz_ = P.vz.data();
+  const double* rho_ = P.rho.data();
+  const double* mass_ = P.mass.data();
+  const double* mu_ = P.mu.data();
+  const double* p_ = P.p.data();
+  const double* lscale_ = P.laplacian_scale.data();
+  const double* gscale_ = P.gradient_scale.data();
+  double* ax_ = P.ax.data();
+  double* ay_ = P.ay.data();
+  double* az_ = P.az.data();
+  double* de_ = P.de.data();
+  double* drho_ = P.drho.data();
   const double h = terms.h, eta2 = terms.eta2;
   const double alpha = terms.alpha;
   const double delta_term = terms.delta_term;
@@ -30,145 +44,230 @@ MomentumResult momentum(ParticleArrays& P, const NeighbourGrid& grid_, const K& 
   const double* lap_tensor = work.lap_tensor.data();
   const double* grad_v = work.grad_v.data();
   const double* sound = work.sound.data();
+  const double* volume = work.volume.data();
   const double* prho2 = work.prho2.data();
-  const ViscousCoupling& coupling_ = work.coupling;
   std::uint32_t* visc_col = work.coupling.col.data();
   double* visc_coef = work.coupling.coef.data();
+  if (implicit) work.cursor.assign(work.coupling.start.begin(), work.coupling.start.end() - 1);
+  std::size_t* cursor = work.cursor.data();
   double* power_visc_ = work.power_visc.data();
   double* power_av_ = work.power_av.data();
   double* power_wall_ = work.power_wall.data();
   double* power_delta_ = work.power_delta.data();
-  long long pairs = 0;
-  // The largest pair viscosity (pair_shear_rate) for the explicit viscous step bound (an
-  // implicit run has no such bound and skips it): the larger of the secant mu and the tangent
-  // d tau / d gamma_dot. A pair's force is then tau of its own rate, whose stiffness is the
-  // tangent: with Eq. 21 above yield that is k, above the secant mu where eta0 < k. Bounded by
-  // the secant alone, the paper-shape channel ran at 1.8 times its stable viscous step and
-  // settled 1.3 % slow at 20 rows (0.74 % at a step 3 times smaller, as the harmonic mean's 0.69 %).
-  double pair_mu_max = 0.0;
-  if (fused) {
+  const NeighbourGrid& fluid_grid = grids.fluid;
+  const NeighbourGrid* wall_grid = grids.walls;
+  const std::uint32_t* sorted = fluid_grid.sorted().data();
+  // Both sides of a pair add to these: they start at zero.
 #pragma omp parallel for schedule(static)
-    for (long i = 0; i < nf; ++i) P.laplacian_scale[i] = P.gradient_scale[i] = 1.0;
-  }
-#pragma omp parallel for schedule(static) reduction(+ : pairs) reduction(max : pair_mu_max)
   for (long i = 0; i < nf; ++i) {
-    const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i];
-    const double pi_term = P.p[i] / (rhoi * rhoi), ci = sound[i], li = P.laplacian_scale[i];
-    const double gi = P.gradient_scale[i];
+    ax_[i] = ay_[i] = az_[i] = de_[i] = 0.0;
+    if (fused) drho_[i] = 0.0, P.laplacian_scale[i] = P.gradient_scale[i] = 1.0;
+  }
+  // Per slab: the pairs counted, and the largest pair viscosity (pair_shear_rate) for the
+  // explicit viscous step bound (an implicit run has no such bound and skips it): the larger of
+  // the secant mu and the tangent d tau / d gamma_dot. A pair's force is then tau of its own
+  // rate, whose stiffness is the tangent: with Eq. 21 above yield that is k, above the secant mu
+  // where eta0 < k. Bounded by the secant alone, the paper-shape channel ran at 1.8 times its
+  // stable viscous step and settled 1.3 % slow at 20 rows (0.74 % at a step 3 times smaller, as
+  // the harmonic mean's 0.69 %).
+  std::array<long long, PairSchedule::max_slabs> slab_pairs{};
+  std::array<double, PairSchedule::max_slabs> slab_mu{};
+  grids.schedule.run([&](std::uint32_t s, int slab) {
+    const long i = sorted[s];
+    const double vxi = vx_[i], vyi = vy_[i], vzi = vz_[i], rhoi = rho_[i], mi = mass_[i], voli = volume[i];
+    const double pi_term = p_[i] / (rhoi * rhoi), ci = sound[i], li = lscale_[i];
+    const double gi = gscale_[i];
     double axi = 0.0, ayi = 0.0, azi = 0.0, dei = 0.0, drho = 0.0;
     double visc_power = 0.0, av_power = 0.0, wall_power = 0.0, ddelta = 0.0;  // energy budget only
     long count = 0;
-    std::size_t slot = implicit ? coupling_.start[i] : 0;
+    double mu_max = 0.0;
+    std::size_t slot = implicit ? cursor[i] : 0;
+    // Fluid pairs, each once: i's share here, j's added to its arrays (j sorts after i).
     // always_inline: the pair body is large, and a call per pair costs a fifth of the step.
-    grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
-                                                            __attribute__((always_inline)) {
-      if (static_cast<long>(j) == i) return;
-      const bool wall = static_cast<long>(j) >= nf;
+    fluid_grid.for_each_later_neighbour(s, x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
+                                                        __attribute__((always_inline)) {
       const double f = kernel.grad_factor(std::sqrt(r2));
-      const double rhoj = P.rho[j], mj = P.mass[j];
+      const double rhoj = rho_[j], mj = mass_[j];
+      const double vx = vxi - vx_[j], vy = vyi - vy_[j], vz = vzi - vz_[j];
+      const double vdotr = vx * dx + vy * dy + vz * dz;  // the same from j's side: v_ji . x_ji
       if (fused) {
-        ++count;
-        const double cvx = wall ? P.wx[j] : P.vx[j], cvy = wall ? P.wy[j] : P.vy[j], cvz = wall ? P.wz[j] : P.vz[j];
-        drho += continuity_pair(mj, f, vxi - cvx, vyi - cvy, vzi - cvz, dx, dy, dz);
-        if (!wall && delta_term > 0.0) {
-          const double dd = density_diffusion_pair(terms, g, rhoj, rhoi, f, dx, dy, dz) * mj / rhoj;
-          drho -= dd;
-          ddelta -= dd;
+        count += 2;
+        drho += mj * f * vdotr;
+        drho_[j] += mi * f * vdotr;
+        if (delta_term > 0.0) {
+          // antisymmetric: j's difference is -d, exactly
+          const double d = density_diffusion_pair(terms, g, rhoj, rhoi, f, dx, dy, dz);
+          const double ddi = d * volume[j], ddj = -d * voli;
+          drho -= ddi;
+          drho_[j] -= ddj;
+          if (budget) {
+            ddelta -= ddi;
+            power_delta_[j] -= mj * prho2[j] * ddj;
+          }
         }
       }
-      const double vx = vxi - P.vx[j], vy = vyi - P.vy[j], vz = vzi - P.vz[j];
-      const double vdotr = vx * dx + vy * dy + vz * dz;
       double pij = pi_term + prho2[j];
       double av = 0.0;
       if (alpha > 0.0) {
         // Monaghan's term acts on approaching pairs only. Half the pairs approach, at random, so
         // a branch on vdotr < 0 mispredicts often; min(vdotr, 0) gives the term exactly zero
         // (and pij unchanged) for the others without one.
-        const double muij = h * std::min(vdotr, 0.0) / (r2 + eta2);
-        const double cj = sound[j];  // every particle has one, walls included
-        const double cbar = 0.5 * (ci + (wall ? ci : cj));
-        av = -alpha * cbar * muij / (0.5 * (rhoi + rhoj));
+        // -alpha cbar mu_ij / rhobar, mu_ij = h min(v.x, 0) / (r^2 + eta^2), in one division
+        const double cbar = 0.5 * (ci + sound[j]);
+        av = -alpha * cbar * h * std::min(vdotr, 0.0) / ((r2 + eta2) * (0.5 * (rhoi + rhoj)));
         pij += av;
       }
       // symmetric: momentum kept. The fused pass has no corrections (every scale is 1, and so
       // is their mean, exactly): it skips the load.
-      const double gscale = fused ? 1.0 : 0.5 * (gi + (wall ? gi : P.gradient_scale[j]));
-      const double pf = -mj * pij * f * gscale;
-      axi += pf * dx;
-      ayi += pf * dy;
-      azi += pf * dz;
-      // A wall carried by a structure hands the pair's reaction to it: the power that reaches
-      // the structure, -(its force on i).w_j, is in the structure's energy, so the flow's side
-      // of the budget takes the pair's terms on the velocity relative to the wall, v_i - w_j.
-      const bool carried = budget && wall && P.id[j] >= carried_begin_ && P.id[j] < carried_end_;
-      const double rvx = carried ? vxi - P.wx[j] : vxi, rvy = carried ? vyi - P.wy[j] : vyi,
-                   rvz = carried ? vzi - P.wz[j] : vzi;
+      const double gscale = fused ? 1.0 : 0.5 * (gi + gscale_[j]);
+      const double q = pij * f * gscale;
+      const double pfi = -mj * q, pfj = mi * q;  // along x_ij; x_ji = -x_ij for j
+      axi += pfi * dx;
+      ayi += pfi * dy;
+      azi += pfi * dz;
+      ax_[j] += pfj * dx;
+      ay_[j] += pfj * dy;
+      az_[j] += pfj * dz;
       if (budget) {
-        // v_i . (this pair's terms); the wall pair's pressure work with its continuity share:
-        // -m_j F g (p_w/rho_w^2 v_i.x_ij + p_i/rho_i^2 w_j.x_ij) (walls are not in the energy),
-        // or for a carried wall -m_j F g p_w/rho_w^2 (v_i - w_j).x_ij.
-        av_power += -mj * av * f * gscale * (rvx * dx + rvy * dy + rvz * dz);
-        if (carried)
-          wall_power += -mj * f * gscale * prho2[j] * (rvx * dx + rvy * dy + rvz * dz);
-        else if (wall)
-          wall_power += -mj * f * gscale *
-                        (prho2[j] * (vxi * dx + vyi * dy + vzi * dz) + pi_term * (P.wx[j] * dx + P.wy[j] * dy + P.wz[j] * dz));
+        // v . (this pair's artificial term) for each side
+        const double avq = av * f * gscale;
+        av_power += -mj * avq * (vxi * dx + vyi * dy + vzi * dz);
+        power_av_[j] += mj * mi * avq * (vx_[j] * dx + vy_[j] * dy + vz_[j] * dz);
       }
       if (viscous) {
         // r^2 with its renormalisation, the pair's mean so that momentum is kept: the scalar
         // (3 / tr M) r^2, or the tensor's x^T A x.
-        double weight;
-        if (tensor) {
-          const double qi = quadratic_form(lap_tensor + 6 * i, dx, dy, dz);
-          weight = wall ? qi : 0.5 * (qi + quadratic_form(lap_tensor + 6 * static_cast<long>(j), dx, dy, dz));
-        } else {
-          weight = 0.5 * (li + (wall ? li : P.laplacian_scale[j])) * r2;
-        }
-        // Twice the pair's viscosity, the material's pair term (sph/viscoplastic_flow.hpp). A
-        // wall takes i's.
+        const double weight =
+            tensor ? 0.5 * (quadratic_form(lap_tensor + 6 * i, dx, dy, dz) +
+                            quadratic_form(lap_tensor + 6 * static_cast<long>(j), dx, dy, dz))
+                   : 0.5 * (li + lscale_[j]) * r2;
+        // Twice the pair's viscosity, the material's pair term (sph/viscoplastic_flow.hpp).
         double mu2;
-        if (wall) {
-          mu2 = P.mu[i] + P.mu[i];
-        } else if (pair_rate) {
+        if (pair_rate) {
           const double rate = pair_shear_rate(grad_v + 9 * i, grad_v + 9 * static_cast<long>(j), dx, dy, dz, r2,
                                               gvx[i] - gvx[j], gvy[i] - gvy[j], gvz[i] - gvz[j]);
-          mu2 = material.pair_viscosity2_at_rate(rate, 0.5 * (P.p[i] + P.p[j]), implicit ? nullptr : &pair_mu_max);
+          mu2 = material.pair_viscosity2_at_rate(rate, 0.5 * (p_[i] + p_[j]), implicit ? nullptr : &mu_max);
         } else {
-          mu2 = material.pair_viscosity2(P.mu[i], P.mu[j]);
+          mu2 = material.pair_viscosity2(mu_[i], mu_[j]);
         }
-        const double vf = weight * mj * mu2 * f / (rhoi * rhoj * (r2 + eta2));
+        const double c = weight * mu2 * f / (rhoi * rhoj * (r2 + eta2));
+        const double vfi = c * mj, vfj = c * mi;
         if (implicit) {
-          visc_col[slot] = j, visc_coef[slot] = -vf;  // a_i = sum_j (-vf) (v_j - v_i)
+          // a_i = sum_j (-vf) (v_j - v_i), and the same in j's row
+          visc_col[slot] = j, visc_coef[slot] = -vfi;
           ++slot;
+          const std::size_t sj = cursor[j]++;
+          visc_col[sj] = static_cast<std::uint32_t>(i), visc_coef[sj] = -vfj;
         } else {
-          axi += vf * vx;
-          ayi += vf * vy;
-          azi += vf * vz;
-          if (budget) visc_power += vf * (rvx * vx + rvy * vy + rvz * vz);
+          axi += vfi * vx;
+          ayi += vfi * vy;
+          azi += vfi * vz;
+          ax_[j] -= vfj * vx;
+          ay_[j] -= vfj * vy;
+          az_[j] -= vfj * vz;
+          if (budget) {
+            visc_power += vfi * (vxi * vx + vyi * vy + vzi * vz);
+            power_visc_[j] -= mass_[j] * vfj * (vx_[j] * vx + vy_[j] * vy + vz_[j] * vz);
+          }
         }
       }
-      if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
+      if (energy) {
+        const double e = 0.5 * pij * vdotr * f * gscale;
+        dei += mj * e;
+        de_[j] += mi * e;
+      }
     });
-    P.ax[i] = axi + g[0];
-    P.ay[i] = ayi + g[1];
-    P.az[i] = azi + g[2];
-    P.de[i] = dei;
-    if (fused) P.drho[i] = drho;
-    if (budget) {
-      const double m = P.mass[i];
-      power_visc_[i] = m * visc_power;
-      power_av_[i] = m * av_power;
-      power_wall_[i] = m * wall_power;
-      if (fused) power_delta_[i] = m * pi_term * ddelta;
+    // Wall pairs: i's share only (walls take no rates; their reactions are wall_reactions').
+    if (wall_grid) {
+      wall_grid->for_each_neighbour(x[i], y[i], z[i], x + nf, y + nf, z + nf,
+                                    [&](std::uint32_t jw, double dx, double dy, double dz, double r2)
+                                        __attribute__((always_inline)) {
+        const long j = nf + static_cast<long>(jw);
+        const double f = kernel.grad_factor(std::sqrt(r2));
+        const double rhoj = rho_[j], mj = mass_[j];
+        if (fused) {
+          ++count;
+          drho += continuity_pair(mj, f, vxi - P.wx[j], vyi - P.wy[j], vzi - P.wz[j], dx, dy, dz);
+        }
+        const double vx = vxi - vx_[j], vy = vyi - vy_[j], vz = vzi - vz_[j];
+        const double vdotr = vx * dx + vy * dy + vz * dz;
+        double pij = pi_term + prho2[j];
+        double av = 0.0;
+        if (alpha > 0.0) {
+          av = -alpha * ci * h * std::min(vdotr, 0.0) / ((r2 + eta2) * (0.5 * (rhoi + rhoj)));  // a wall takes i's c
+          pij += av;
+        }
+        const double gscale = fused ? 1.0 : gi;  // a wall takes i's correction
+        const double pf = -mj * pij * f * gscale;
+        axi += pf * dx;
+        ayi += pf * dy;
+        azi += pf * dz;
+        // A wall carried by a structure hands the pair's reaction to it: the power that reaches
+        // the structure, -(its force on i).w_j, is in the structure's energy, so the flow's side
+        // of the budget takes the pair's terms on the velocity relative to the wall, v_i - w_j.
+        const bool carried = budget && P.id[j] >= carried_begin_ && P.id[j] < carried_end_;
+        const double rvx = carried ? vxi - P.wx[j] : vxi, rvy = carried ? vyi - P.wy[j] : vyi,
+                     rvz = carried ? vzi - P.wz[j] : vzi;
+        if (budget) {
+          // v_i . (this pair's terms); the wall pair's pressure work with its continuity share:
+          // -m_j F g (p_w/rho_w^2 v_i.x_ij + p_i/rho_i^2 w_j.x_ij) (walls are not in the energy),
+          // or for a carried wall -m_j F g p_w/rho_w^2 (v_i - w_j).x_ij.
+          av_power += -mj * av * f * gscale * (rvx * dx + rvy * dy + rvz * dz);
+          if (carried)
+            wall_power += -mj * f * gscale * prho2[j] * (rvx * dx + rvy * dy + rvz * dz);
+          else
+            wall_power += -mj * f * gscale *
+                          (prho2[j] * (vxi * dx + vyi * dy + vzi * dz) + pi_term * (P.wx[j] * dx + P.wy[j] * dy + P.wz[j] * dz));
+        }
+        if (viscous) {
+          const double weight = tensor ? quadratic_form(lap_tensor + 6 * i, dx, dy, dz) : li * r2;
+          const double mu2 = mu_[i] + mu_[i];  // a wall takes i's viscosity
+          const double vf = weight * mj * mu2 * f / (rhoi * rhoj * (r2 + eta2));
+          if (implicit) {
+            visc_col[slot] = static_cast<std::uint32_t>(j), visc_coef[slot] = -vf;
+            ++slot;
+          } else {
+            axi += vf * vx;
+            ayi += vf * vy;
+            azi += vf * vz;
+            if (budget) visc_power += vf * (rvx * vx + rvy * vy + rvz * vz);
+          }
+        }
+        if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
+      });
     }
-    pairs += count;
+    if (implicit) cursor[i] = slot;
+    ax_[i] += axi;
+    ay_[i] += ayi;
+    az_[i] += azi;
+    de_[i] += dei;
+    if (fused) drho_[i] += drho;
+    if (budget) {
+      power_visc_[i] += mi * visc_power;
+      power_av_[i] += mi * av_power;
+      power_wall_[i] += mi * wall_power;
+      if (fused) power_delta_[i] += mi * pi_term * ddelta;
+    }
+    slab_pairs[slab] += count;
+    slab_mu[slab] = std::max(slab_mu[slab], mu_max);
+  });
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) {
+    ax_[i] += g[0];
+    ay_[i] += g[1];
+    az_[i] += g[2];
   }
-  return {pairs, pair_mu_max};
+  MomentumResult r;
+  for (std::size_t k = 0; k < grids.schedule.slabs(); ++k) {
+    r.pairs += slab_pairs[k];
+    r.pair_mu_max = std::max(r.pair_mu_max, slab_mu[k]);
+  }
+  return r;
 }
 
-template MomentumResult momentum(ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&, const RateTerms&,
+template MomentumResult momentum(ParticleArrays&, const PairGrids&, const CubicSplineKernel&, const RateTerms&,
                                  const ViscoplasticFlow&, const ViscousVelocity&, RateWork&);
-template MomentumResult momentum(ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&, const RateTerms&,
+template MomentumResult momentum(ParticleArrays&, const PairGrids&, const WendlandC2Kernel&, const RateTerms&,
                                  const ViscoplasticFlow&, const ViscousVelocity&, RateWork&);
 
 }  // namespace sphfdem

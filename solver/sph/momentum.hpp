@@ -10,7 +10,11 @@
 //  - Artificial viscosity: Monaghan 1992 (Annu. Rev. Astron. Astrophys. 30:543) on
 //    approaching pairs.
 //  - The body force; continuity (sph/continuity.hpp) here when no other pass needs neighbours.
+// Every fluid pair's terms are computed once and applied to both particles with opposite signs
+// (the pair's masses swapped), in the thread-independent order of sph/pair_schedule.hpp: half
+// the work of a gather over each particle's neighbours, and momentum kept pair by pair.
 #include "sph/neighbour_grid.hpp"
+#include "sph/pair_schedule.hpp"
 #include "sph/particle_arrays.hpp"
 #include "sph/rate_terms.hpp"
 #include "sph/viscoplastic_flow.hpp"
@@ -18,15 +22,15 @@
 namespace sphfdem {
 
 struct MomentumResult {
-  long long pairs = 0;       // pairs visited by the fused continuity
+  long long pairs = 0;       // pairs visited by the fused continuity (each pair of fluid particles twice: once a side)
   double pair_mu_max = 0.0;  // the largest pair viscosity, secant or tangent (pair_rate, explicit)
 };
 
 // Fills ax, ay, az and de of the fluid (and drho when terms.fused), the implicit coupling's
-// coefficients (terms.implicit) and the budget's powers (terms.budget). work.sound and
-// work.prho2 must hold every particle's (sph/particle_eos.hpp).
+// coefficients (terms.implicit) and the budget's powers (terms.budget, added to the zeroed
+// arrays). work.sound and work.prho2 must hold every particle's (sph/particle_eos.hpp).
 template <class K>
-MomentumResult momentum(ParticleArrays& P, const NeighbourGrid& grid, const K& kernel, const RateTerms& terms,
+MomentumResult momentum(ParticleArrays& P, const PairGrids& grids, const K& kernel, const RateTerms& terms,
                         const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work);
 
 }  // namespace sphfdem

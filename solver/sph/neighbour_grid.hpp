@@ -64,6 +64,37 @@ class NeighbourGrid {
   template <class F>
   void for_each_neighbour(double px, double py, double pz, const double* x, const double* y, const double* z,
                           F&& f) const {
+    visit(px, py, pz, x, y, z, 0, f);
+  }
+
+  // The same for the particle at sorted position s (sorted()[s]) and only the neighbours after
+  // it in the sorted order: over every s, each pair within the support once (the pair {i, j}
+  // is found from the one of them that sorts first). Order and separations as above.
+  template <class F>
+  void for_each_later_neighbour(std::uint32_t s, const double* x, const double* y, const double* z, F&& f) const {
+    const std::uint32_t p = sorted_[s];
+    visit(x[p], y[p], z[p], x, y, z, s + 1, f);
+  }
+
+  // Particles in cell order (the order the arrays are permuted to when reordering).
+  const std::vector<std::uint32_t>& sorted() const { return sorted_; }
+  std::array<int, 3> cells() const { return n_; }
+  bool sparse() const { return sparse_; }
+  bool periodic(int axis) const { return periodic_[axis]; }
+  double cell_size(int axis) const { return size_[axis]; }
+  // The cell coordinates of particle p at the last build.
+  std::array<int, 3> cell_of(std::uint32_t p) const {
+    std::uint64_t c = sparse_ ? key_[p] : cell_of_[p];
+    const int i = static_cast<int>(c % static_cast<std::uint64_t>(n_[0]));
+    c /= static_cast<std::uint64_t>(n_[0]);
+    return {i, static_cast<int>(c % static_cast<std::uint64_t>(n_[1])), static_cast<int>(c / static_cast<std::uint64_t>(n_[1]))};
+  }
+
+ private:
+  // for_each_neighbour over the sorted positions from `first` on.
+  template <class F>
+  void visit(double px, double py, double pz, const double* x, const double* y, const double* z, std::uint32_t first,
+             F& f) const {
     struct Range {
       std::uint32_t begin, end;
       double sx, sy, sz;
@@ -88,7 +119,8 @@ class NeighbourGrid {
     }
     for_each_row(py, pz, [&](std::size_t row, double sy, double sz) {
       for (int t = 0; t < ns; ++t) {
-        const auto [b, e] = cell_range(row + seg_lo[t], row + seg_hi[t] + 1);
+        const auto [b0, e] = cell_range(row + seg_lo[t], row + seg_hi[t] + 1);
+        const std::uint32_t b = std::max(b0, first);
         if (b < e) ranges[nr++] = {b, e, seg_shift[t], sy, sz};
       }
       return true;
@@ -115,13 +147,6 @@ class NeighbourGrid {
     }
   }
 
-  // Particle indices in cell order (the order the arrays are permuted to when reordering).
-  const std::vector<std::uint32_t>& sorted() const { return sorted_; }
-  std::array<int, 3> cells() const { return n_; }
-  bool sparse() const { return sparse_; }
-  double cell_size(int axis) const { return size_[axis]; }
-
- private:
   // Sorted positions [b, e) of the particles in cells [first, last) (consecutive linear indices).
   std::pair<std::uint32_t, std::uint32_t> cell_range(std::size_t first, std::size_t last) const {
     if (!sparse_) return {cell_start_[first], cell_start_[last]};

@@ -9,6 +9,7 @@
 
 #include "core/types.hpp"
 #include "sph/implicit_viscosity.hpp"
+#include "sph/laplacian_correction.hpp"
 
 namespace sphfdem {
 
@@ -33,13 +34,26 @@ struct RateTerms {
   std::int64_t carried_begin = 0, carried_end = 0;  // ids of the walls a structure carries
 };
 
+// A fluid particle's sums over its neighbours in the velocity-gradient pass, which both
+// particles of a pair add to (sph/velocity_gradient.cpp).
+struct GradientSums {
+  double drho = 0, ddelta = 0, count = 0;
+  double g[9] = {};  // sum V_j F (v_j - v_i) (x) x_ij, row-major
+  double b[6] = {};  // -sum V_j F x_ij (x) x_ij: xx, xy, xz, yy, yz, zz
+  double lap = 0;    // -sum V_j F r^4 / (r^2 + eta^2)
+};
+
 // Work arrays of one evaluation of the rates; sized by the parts that fill them.
 struct RateWork {
+  std::vector<GradientSums> sums;  // per fluid particle (the velocity-gradient pass)
+  std::vector<LaplacianMoments> moments;  // per fluid particle, the same pass (terms.tensor)
+  std::vector<double> volume;      // m / rho per particle [m^3] (once per particle, not per pair)
   std::vector<double> sound;       // sound speed per particle [m/s]
   std::vector<double> prho2;       // p / rho^2 per particle
   std::vector<double> lap_tensor;  // 6 per fluid particle: the viscous term's correction tensor
   std::vector<double> grad_v;      // 9 per fluid particle: the velocity gradient (pair_rate)
   ViscousCoupling coupling;        // the viscous pair coefficients (implicit)
+  std::vector<std::size_t> cursor; // per fluid particle: the next free slot of its coupling row (implicit)
   std::vector<double> power_visc, power_av, power_delta, power_wall;  // [W] per fluid particle (budget)
 };
 

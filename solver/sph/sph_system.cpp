@@ -27,6 +27,7 @@ SphSystem::SphSystem(SphSetup setup)
       body_(setup.sph.body_acceleration),
       grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp),
       fluid_grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp),
+      wall_grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp),
       lone_grid_(setup.domain.min, setup.domain.max, setup.domain.periodic, 2.0 * setup.sph.h_over_dp * setup.sph.dp,
                  NeighbourGrid::Form::sparse) {
   implicit_ = params_.viscosity_integration == ViscosityIntegration::implicit_euler;
@@ -213,9 +214,12 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   const RateTerms terms = rate_terms();
   // 1. Fluid pressures from the EOS.
   fluid_pressures(P, eos());
-  // 2. Neighbour grid over every particle, and over the fluid for the walls' sums.
+  // 2. Neighbour grids: over every particle, over the fluid (the walls' sums, the momentum pass's
+  // fluid pairs and their order), and over the walls (its wall pairs).
   grid_.build(P.x.data(), P.y.data(), P.z.data(), P.size(), P.fluid);
-  if (P.wall > 0) fluid_grid_.build(P.x.data(), P.y.data(), P.z.data(), P.fluid);
+  fluid_grid_.build(P.x.data(), P.y.data(), P.z.data(), P.fluid);
+  pair_schedule_.build(fluid_grid_, P.fluid);
+  if (P.wall > 0) wall_grid_.build(P.x.data() + P.fluid, P.y.data() + P.fluid, P.z.data() + P.fluid, P.wall);
   // 3. Walls (Adami et al. 2012). With implicit viscosity the viscous rates see the step's start
   // velocity (see predict), and the walls mirror that one for them as well.
   const bool start = start_valid_;
@@ -230,16 +234,24 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   }
   const MirroredVelocity mirrored{start_v_[0].data(), start_v_[1].data(), start_v_[2].data()};
   extrapolate_walls(P, grid_, fluid_grid_, kernel, terms, eos(), start ? &mirrored : nullptr);
+  {
+    const long n = static_cast<long>(P.size());
+    work_.volume.resize(P.size());
+    double* volume = work_.volume.data();
+#pragma omp parallel for schedule(static)
+    for (long i = 0; i < n; ++i) volume[i] = P.mass[i] / P.rho[i];
+  }
   const ViscousVelocity viscous_velocity = start ? ViscousVelocity{start_v_[0].data(), start_v_[1].data(), start_v_[2].data()}
                                                  : ViscousVelocity{P.vx.data(), P.vy.data(), P.vz.data()};
   if (terms.budget) {
     for (auto* v : {&work_.power_visc, &work_.power_av, &work_.power_delta, &work_.power_wall}) v->assign(P.fluid, 0.0);
   }
   // 4. Fluid: continuity, the velocity gradient and its correction, shear rate and viscosity.
-  long long pairs = velocity_gradient_and_continuity(P, grid_, kernel, terms, material, viscous_velocity, work_);
+  const PairGrids pair_grids{fluid_grid_, P.wall > 0 ? &wall_grid_ : nullptr, pair_schedule_};
+  long long pairs = velocity_gradient_and_continuity(P, pair_grids, kernel, terms, material, viscous_velocity, work_);
   // 5. Fluid: momentum and, for an energy-dependent EOS, internal energy.
   sound_speeds_and_pressure_terms(P, eos(), work_.sound, work_.prho2);
-  const MomentumResult m = momentum(P, grid_, kernel, terms, material, viscous_velocity, work_);
+  const MomentumResult m = momentum(P, pair_grids, kernel, terms, material, viscous_velocity, work_);
   pairs += m.pairs;
   pairs_ += pairs;
   // 6. The flow's force on the walls that report it.
@@ -505,8 +517,8 @@ std::size_t SphSystem::remove_outside() {
 void SphSystem::reorder() {
   // Permute into cell order within the fluid and the wall blocks; ids travel along.
   grid_.build(p_.x.data(), p_.y.data(), p_.z.data(), p_.size());
-  std::vector<std::uint32_t> order;
-  order.reserve(p_.size());
+  std::vector<std::uint32_t>& order = reorder_;  // reused: no allocation in the step loop
+  order.clear();
   for (std::uint32_t q : grid_.sorted())
     if (q < p_.fluid) order.push_back(q);
   for (std::uint32_t q : grid_.sorted())

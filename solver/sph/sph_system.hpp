@@ -6,9 +6,10 @@
 //   viscosity, and a body force;
 //   internal energy (Eq. 12) only when the EOS depends on it;
 //   fixed no-slip wall particles after Adami, Hu & Adams 2012 (J. Comput. Phys. 231:7057).
-// Particles are stored as structure of arrays: fluid first, walls after. Every loop is a
-// gather over a particle's neighbours in the grid's fixed order: results do not depend on the
-// thread count.
+// Particles are stored as structure of arrays: fluid first, walls after. Every loop runs over a
+// particle's neighbours in the grid's fixed order, and the momentum pass over each fluid pair
+// once in a fixed order of slabs (sph/pair_schedule.hpp): results do not depend on the thread
+// count.
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@
 #include "sph/inflow.hpp"
 #include "sph/kernel.hpp"
 #include "sph/neighbour_grid.hpp"
+#include "sph/pair_schedule.hpp"
 #include "sph/particle_arrays.hpp"
 #include "sph/rate_terms.hpp"
 #include "sph/sph_setup.hpp"
@@ -189,6 +191,8 @@ class SphSystem {
   ParticleArrays p_;
   NeighbourGrid grid_;
   NeighbourGrid fluid_grid_;  // fluid particles only: the walls' Adami sums look at nothing else
+  NeighbourGrid wall_grid_;   // walls only (indices from the first wall): the momentum pass's wall pairs
+  PairSchedule pair_schedule_;  // the momentum pass's order over fluid_grid_ (sph/pair_schedule.hpp)
   // Fluid only, sparse (O(N) memory), for the rows' count of isolated particles: the step's own
   // grid may be stale by then (particles removed after the rates).
   mutable NeighbourGrid lone_grid_;
@@ -201,6 +205,7 @@ class SphSystem {
   double implicit_work_ = 0.0;  // see take_implicit_viscous_work
   mutable std::array<std::vector<double>, 5> diag_;  // reused buffers of the diagnostics
   std::vector<std::int64_t> scratch_id_;
+  std::vector<std::uint32_t> reorder_;  // reorder's permutation
   long long pairs_ = 0;
   std::vector<InflowSource> inflows_;
   std::vector<std::size_t> released_;  // particles released so far, per inflow

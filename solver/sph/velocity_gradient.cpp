@@ -5,6 +5,7 @@
 #include "sph/continuity.hpp"
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
+#include "sph/pair_schedule.hpp"
 
 namespace sphfdem {
 
@@ -17,7 +18,7 @@ constexpr double min_trace_for_correction = 2.4;
 }  // namespace
 
 template <class K>
-long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGrid& grid_, const K& kernel,
+long long velocity_gradient_and_continuity(ParticleArrays& P, const PairGrids& grids, const K& kernel,
                                            const RateTerms& terms, const ViscoplasticFlow& material,
                                            const ViscousVelocity& viscous_velocity, RateWork& work) {
   if (terms.fused) return 0;
@@ -40,40 +41,109 @@ long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGri
   ViscousCoupling& coupling_ = work.coupling;
   if (implicit) coupling_.start.assign(static_cast<std::size_t>(nf) + 1, 0);
   double* power_delta = work.power_delta.data();
-  long long pairs = 0;
-#pragma omp parallel for schedule(static) reduction(+ : pairs)
-  for (long i = 0; i < nf; ++i) {
-    const double vxi = P.vx[i], vyi = P.vy[i], vzi = P.vz[i], rhoi = P.rho[i];
+  // 1. The sums, each fluid pair once (sph/pair_schedule.hpp): i's share in registers, j's
+  // added to its record.
+  work.sums.assign(static_cast<std::size_t>(nf), GradientSums{});
+  if (tensor) work.moments.assign(static_cast<std::size_t>(nf), LaplacianMoments{});
+  GradientSums* sums = work.sums.data();
+  LaplacianMoments* moments_of = work.moments.data();
+  const double* vx_ = P.vx.data();
+  const double* vy_ = P.vy.data();
+  const double* vz_ = P.vz.data();
+  const double* rho_ = P.rho.data();
+  const double* mass_ = P.mass.data();
+  const double* volume = work.volume.data();
+  const std::uint32_t* sorted = grids.fluid.sorted().data();
+  const NeighbourGrid* wall_grid = grids.walls;
+  grids.schedule.run([&](std::uint32_t s, int) {
+    const long i = sorted[s];
+    const double vxi = vx_[i], vyi = vy_[i], vzi = vz_[i], rhoi = rho_[i], mi = mass_[i], voli = volume[i];
     const double gxi = gvx[i], gyi = gvy[i], gzi = gvz[i];
     double drho = 0.0, g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
     double b00 = 0, b01 = 0, b02 = 0, b11 = 0, b12 = 0, b22 = 0, lap = 0, ddelta = 0.0;
     LaplacianMoments moments;
-    long count = 0;
-    grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
-      if (static_cast<long>(j) == i) return;
+    double count = 0;
+    grids.fluid.for_each_later_neighbour(s, x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
+                                                        __attribute__((always_inline)) {
       ++count;
+      GradientSums& J = sums[j];
+      J.count += 1.0;
       const double f = kernel.grad_factor(std::sqrt(r2));
-      const bool wall = static_cast<long>(j) >= nf;
-      // continuity: walls move with their prescribed velocity
-      const double cvx = wall ? P.wx[j] : P.vx[j], cvy = wall ? P.wy[j] : P.vy[j], cvz = wall ? P.wz[j] : P.vz[j];
-      drho += continuity_pair(P.mass[j], f, vxi - cvx, vyi - cvy, vzi - cvz, dx, dy, dz);
-      const double vol = P.mass[j] / P.rho[j];
-      if (!wall && delta_term > 0.0) {
-        const double dd = density_diffusion_pair(terms, g, P.rho[j], rhoi, f, dx, dy, dz) * vol;
-        drho -= dd;
-        ddelta -= dd;
+      const double volj = volume[j];
+      // continuity: the same (v_i - v_j) . x_ij from either side
+      const double dot = (vxi - vx_[j]) * dx + (vyi - vy_[j]) * dy + (vzi - vz_[j]) * dz;
+      drho += mass_[j] * f * dot;
+      J.drho += mi * f * dot;
+      if (delta_term > 0.0) {
+        const double d = density_diffusion_pair(terms, g, rho_[j], rhoi, f, dx, dy, dz);  // -d from j's side
+        const double ddi = d * volj, ddj = -d * voli;
+        drho -= ddi, ddelta -= ddi;
+        J.drho -= ddj, J.ddelta -= ddj;
       }
-      // velocity gradient: walls carry the mirrored no-slip velocity
-      const double ux = (gvx[j] - gxi) * vol * f, uy = (gvy[j] - gyi) * vol * f, uz = (gvz[j] - gzi) * vol * f;
-      g00 += ux * dx, g01 += ux * dy, g02 += ux * dz;
-      g10 += uy * dx, g11 += uy * dy, g12 += uy * dz;
-      g20 += uz * dx, g21 += uz * dy, g22 += uz * dz;
-      const double vf = -vol * f;
-      b00 += vf * dx * dx, b01 += vf * dx * dy, b02 += vf * dx * dz;
-      b11 += vf * dy * dy, b12 += vf * dy * dz, b22 += vf * dz * dz;
-      lap += vf * r2 * r2 / (r2 + eta2);
-      if (tensor) moments.add(vf / (r2 + eta2), dx, dy, dz);
+      // velocity gradient: (v_j - v_i) F (x) x_ij for i, (v_i - v_j) F (x) x_ji, the same, for j
+      const double ux = (gvx[j] - gxi) * f, uy = (gvy[j] - gyi) * f, uz = (gvz[j] - gzi) * f;
+      const double uxi = ux * volj, uyi = uy * volj, uzi = uz * volj;
+      g00 += uxi * dx, g01 += uxi * dy, g02 += uxi * dz;
+      g10 += uyi * dx, g11 += uyi * dy, g12 += uyi * dz;
+      g20 += uzi * dx, g21 += uzi * dy, g22 += uzi * dz;
+      const double uxj = ux * voli, uyj = uy * voli, uzj = uz * voli;
+      J.g[0] += uxj * dx, J.g[1] += uxj * dy, J.g[2] += uxj * dz;
+      J.g[3] += uyj * dx, J.g[4] += uyj * dy, J.g[5] += uyj * dz;
+      J.g[6] += uzj * dx, J.g[7] += uzj * dy, J.g[8] += uzj * dz;
+      const double xx = dx * dx, xy = dx * dy, xz = dx * dz, yy = dy * dy, yz = dy * dz, zz = dz * dz;
+      const double vfi = -volj * f, vfj = -voli * f;
+      b00 += vfi * xx, b01 += vfi * xy, b02 += vfi * xz, b11 += vfi * yy, b12 += vfi * yz, b22 += vfi * zz;
+      J.b[0] += vfj * xx, J.b[1] += vfj * xy, J.b[2] += vfj * xz, J.b[3] += vfj * yy, J.b[4] += vfj * yz, J.b[5] += vfj * zz;
+      const double l = r2 * r2 / (r2 + eta2);
+      lap += vfi * l;
+      J.lap += vfj * l;
+      if (tensor) {
+        moments.add(vfi / (r2 + eta2), dx, dy, dz);
+        moments_of[j].add(vfj / (r2 + eta2), dx, dy, dz);
+      }
     });
+    // Walls: i's share only.
+    if (wall_grid) {
+      wall_grid->for_each_neighbour(x[i], y[i], z[i], x + nf, y + nf, z + nf,
+                                    [&](std::uint32_t jw, double dx, double dy, double dz, double r2)
+                                        __attribute__((always_inline)) {
+        const long j = nf + static_cast<long>(jw);
+        ++count;
+        const double f = kernel.grad_factor(std::sqrt(r2));
+        // continuity: walls move with their prescribed velocity
+        drho += continuity_pair(mass_[j], f, vxi - P.wx[j], vyi - P.wy[j], vzi - P.wz[j], dx, dy, dz);
+        const double vol = volume[j];
+        // velocity gradient: walls carry the mirrored no-slip velocity
+        const double ux = (gvx[j] - gxi) * vol * f, uy = (gvy[j] - gyi) * vol * f, uz = (gvz[j] - gzi) * vol * f;
+        g00 += ux * dx, g01 += ux * dy, g02 += ux * dz;
+        g10 += uy * dx, g11 += uy * dy, g12 += uy * dz;
+        g20 += uz * dx, g21 += uz * dy, g22 += uz * dz;
+        const double vf = -vol * f;
+        b00 += vf * dx * dx, b01 += vf * dx * dy, b02 += vf * dx * dz;
+        b11 += vf * dy * dy, b12 += vf * dy * dz, b22 += vf * dz * dz;
+        lap += vf * r2 * r2 / (r2 + eta2);
+        if (tensor) moments.add(vf / (r2 + eta2), dx, dy, dz);
+      });
+    }
+    GradientSums& I = sums[i];
+    I.count += count, I.drho += drho, I.ddelta += ddelta, I.lap += lap;
+    I.g[0] += g00, I.g[1] += g01, I.g[2] += g02, I.g[3] += g10, I.g[4] += g11, I.g[5] += g12;
+    I.g[6] += g20, I.g[7] += g21, I.g[8] += g22;
+    I.b[0] += b00, I.b[1] += b01, I.b[2] += b02, I.b[3] += b11, I.b[4] += b12, I.b[5] += b22;
+    if (tensor) moments_of[i].merge(moments);
+  });
+  // 2. Per particle: corrections, shear rate and viscosity.
+  long long pairs = 0;
+#pragma omp parallel for schedule(static) reduction(+ : pairs)
+  for (long i = 0; i < nf; ++i) {
+    const GradientSums& S = work.sums[static_cast<std::size_t>(i)];
+    const double rhoi = P.rho[i];
+    const long count = static_cast<long>(S.count);
+    const double drho = S.drho, ddelta = S.ddelta, lap = S.lap;
+    double g00 = S.g[0], g01 = S.g[1], g02 = S.g[2], g10 = S.g[3], g11 = S.g[4], g12 = S.g[5], g20 = S.g[6],
+           g21 = S.g[7], g22 = S.g[8];
+    const double b00 = S.b[0], b01 = S.b[1], b02 = S.b[2], b11 = S.b[3], b12 = S.b[4], b22 = S.b[5];
+    const LaplacianMoments& moments = tensor ? moments_of[i] : LaplacianMoments{};
     pairs += count;
     if (implicit) coupling_.start[i + 1] = static_cast<std::size_t>(count);
     // Corrections apply only where the kernel support is nearly full (tr B >= 2.4 of 3): near a
@@ -130,9 +200,9 @@ long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGri
   return pairs;
 }
 
-template long long velocity_gradient_and_continuity(ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&,
+template long long velocity_gradient_and_continuity(ParticleArrays&, const PairGrids&, const CubicSplineKernel&,
                                                     const RateTerms&, const ViscoplasticFlow&, const ViscousVelocity&, RateWork&);
-template long long velocity_gradient_and_continuity(ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&,
+template long long velocity_gradient_and_continuity(ParticleArrays&, const PairGrids&, const WendlandC2Kernel&,
                                                     const RateTerms&, const ViscoplasticFlow&, const ViscousVelocity&, RateWork&);
 
 }  // namespace sphfdem

@@ -9,8 +9,11 @@
 //    the tensor of sph/laplacian_correction.hpp (after Fatehi & Manzari 2011), exact for
 //    quadratic fields; the pressure gradient and the divergence by 3 / tr B.
 // Corrections apply only where the kernel support is nearly full (tr B >= 2.4 of 3).
+// Every sum is over pairs visited once (sph/pair_schedule.hpp): a fluid pair adds to both
+// particles' sums (the other's volume in each), then each particle's sums become its gradient.
 #include "sph/neighbour_grid.hpp"
 #include "sph/particle_arrays.hpp"
+#include "sph/pair_schedule.hpp"
 #include "sph/rate_terms.hpp"
 #include "sph/viscoplastic_flow.hpp"
 
@@ -21,7 +24,7 @@ namespace sphfdem {
 // coupling's row lengths (terms.implicit) and the density diffusion's power (terms.budget).
 // Returns the number of pairs visited. Does nothing when terms.fused.
 template <class K>
-long long velocity_gradient_and_continuity(ParticleArrays& P, const NeighbourGrid& grid, const K& kernel,
+long long velocity_gradient_and_continuity(ParticleArrays& P, const PairGrids& grids, const K& kernel,
                                            const RateTerms& terms, const ViscoplasticFlow& material,
                                            const ViscousVelocity& viscous_velocity, RateWork& work);
 
