@@ -10,9 +10,15 @@
 
 namespace sphfdem {
 
-template <class K>
-MomentumResult momentum(ParticleArrays& P, const PairGrids& grids, const K& kernel, const RateTerms& terms,
-                        const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work) {
+namespace {
+
+// The pass compiled for each combination of the terms that shape the pair body most (the fused
+// continuity, the viscous term and its tensor, the budget's powers): with them constants, the
+// compiler drops what a scene does not use from the innermost loop instead of testing it at
+// every pair.
+template <class K, bool fused, bool viscous, bool tensor, bool budget>
+MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K& kernel, const RateTerms& terms,
+                             const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work) {
   const long nf = static_cast<long>(P.fluid);
   const double* x = P.x.data();
   const double* y = P.y.data();
@@ -38,8 +44,8 @@ MomentumResult momentum(ParticleArrays& P, const PairGrids& grids, const K& kern
   const double* gvx = viscous_velocity.x;
   const double* gvy = viscous_velocity.y;
   const double* gvz = viscous_velocity.z;
-  const bool fused = terms.fused, viscous = terms.viscous, tensor = terms.tensor, implicit = terms.implicit;
-  const bool pair_rate = terms.pair_rate, budget = terms.budget, energy = terms.energy;
+  const bool implicit = terms.implicit;
+  const bool pair_rate = terms.pair_rate, energy = terms.energy;
   const std::int64_t carried_begin_ = terms.carried_begin, carried_end_ = terms.carried_end;
   const double* lap_tensor = work.lap_tensor.data();
   const double* grad_v = work.grad_v.data();
@@ -263,6 +269,21 @@ MomentumResult momentum(ParticleArrays& P, const PairGrids& grids, const K& kern
     r.pair_mu_max = std::max(r.pair_mu_max, slab_mu[k]);
   }
   return r;
+}
+
+}  // namespace
+
+template <class K>
+MomentumResult momentum(ParticleArrays& P, const PairGrids& grids, const K& kernel, const RateTerms& terms,
+                        const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work) {
+  const auto pass = [&]<bool fused, bool viscous, bool tensor>() {
+    return terms.budget ? momentum_pass<K, fused, viscous, tensor, true>(P, grids, kernel, terms, material, viscous_velocity, work)
+                        : momentum_pass<K, fused, viscous, tensor, false>(P, grids, kernel, terms, material, viscous_velocity, work);
+  };
+  if (terms.fused) return pass.template operator()<true, false, false>();
+  if (!terms.viscous) return pass.template operator()<false, false, false>();
+  if (!terms.tensor) return pass.template operator()<false, true, false>();
+  return pass.template operator()<false, true, true>();
 }
 
 template MomentumResult momentum(ParticleArrays&, const PairGrids&, const CubicSplineKernel&, const RateTerms&,

@@ -15,24 +15,22 @@ namespace {
 // flat free surface.
 constexpr double min_trace_for_correction = 2.4;
 
-}  // namespace
 
-template <class K>
-long long velocity_gradient_and_continuity(ParticleArrays& P, const PairGrids& grids, const K& kernel,
-                                           const RateTerms& terms, const ViscoplasticFlow& material,
-                                           const ViscousVelocity& viscous_velocity, RateWork& work) {
-  if (terms.fused) return 0;
+// The pass compiled with and without the tensor's moments and the density diffusion, the two
+// terms that shape the pair body (constants there, not a test at every pair).
+template <class K, bool tensor, bool diffusion>
+long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kernel, const RateTerms& terms,
+                        const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work) {
   const long nf = static_cast<long>(P.fluid);
   const double* x = P.x.data();
   const double* y = P.y.data();
   const double* z = P.z.data();
   const double eta2 = terms.eta2;
-  const double delta_term = terms.delta_term;
   const Real3 g = terms.g;
   const double* gvx = viscous_velocity.x;
   const double* gvy = viscous_velocity.y;
   const double* gvz = viscous_velocity.z;
-  const bool correct = terms.correct, tensor = terms.tensor, implicit = terms.implicit, pair_rate = terms.pair_rate;
+  const bool correct = terms.correct, implicit = terms.implicit, pair_rate = terms.pair_rate;
   const bool budget = terms.budget;
   if (tensor) work.lap_tensor.resize(6 * static_cast<std::size_t>(nf));
   double* lap_tensor = work.lap_tensor.data();
@@ -74,7 +72,7 @@ long long velocity_gradient_and_continuity(ParticleArrays& P, const PairGrids& g
       const double dot = (vxi - vx_[j]) * dx + (vyi - vy_[j]) * dy + (vzi - vz_[j]) * dz;
       drho += mass_[j] * f * dot;
       J.drho += mi * f * dot;
-      if (delta_term > 0.0) {
+      if (diffusion) {
         const double d = density_diffusion_pair(terms, g, rho_[j], rhoi, f, dx, dy, dz);  // -d from j's side
         const double ddi = d * volj, ddj = -d * voli;
         drho -= ddi, ddelta -= ddi;
@@ -198,6 +196,21 @@ long long velocity_gradient_and_continuity(ParticleArrays& P, const PairGrids& g
     coupling_.coef.resize(coupling_.start.back());
   }
   return pairs;
+}
+
+}  // namespace
+
+template <class K>
+long long velocity_gradient_and_continuity(ParticleArrays& P, const PairGrids& grids, const K& kernel,
+                                           const RateTerms& terms, const ViscoplasticFlow& material,
+                                           const ViscousVelocity& viscous_velocity, RateWork& work) {
+  if (terms.fused) return 0;
+  const bool diffusion = terms.delta_term > 0.0;
+  if (terms.tensor)
+    return diffusion ? gradient_pass<K, true, true>(P, grids, kernel, terms, material, viscous_velocity, work)
+                     : gradient_pass<K, true, false>(P, grids, kernel, terms, material, viscous_velocity, work);
+  return diffusion ? gradient_pass<K, false, true>(P, grids, kernel, terms, material, viscous_velocity, work)
+                   : gradient_pass<K, false, false>(P, grids, kernel, terms, material, viscous_velocity, work);
 }
 
 template long long velocity_gradient_and_continuity(ParticleArrays&, const PairGrids&, const CubicSplineKernel&,
