@@ -15,6 +15,7 @@ packages=(
   nlohmann-json3-dev   # nlohmann/json: result.json, run.json, summary.json
   libgtest-dev         # GoogleTest: unit tests
   gnuplot-nox          # gnuplot: the report's plots (PNG through cairo)
+  python3-minimal      # python3: the tables of scripts/bench_compare.sh
 )
 
 missing=()

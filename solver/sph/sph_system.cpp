@@ -214,10 +214,10 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   const RateTerms terms = rate_terms();
   // 1. Fluid pressures from the EOS.
   fluid_pressures(P, eos());
-  // 2. Neighbour grids: over every particle, over the fluid (the walls' sums, the momentum pass's
-  // fluid pairs and their order), and over the walls (its wall pairs).
-  grid_.build(P.x.data(), P.y.data(), P.z.data(), P.size(), P.fluid);
-  fluid_grid_.build(P.x.data(), P.y.data(), P.z.data(), P.fluid);
+  // 2. Neighbour grids: over the fluid (the walls' sums, the pair passes' fluid pairs and their
+  // order) and over the walls (the pair passes' wall pairs).
+  // Every fluid particle is marked: walls with no fluid near are skipped through marked_near.
+  fluid_grid_.build(P.x.data(), P.y.data(), P.z.data(), P.fluid, P.fluid);
   pair_schedule_.build(fluid_grid_, P.fluid);
   if (P.wall > 0) wall_grid_.build(P.x.data() + P.fluid, P.y.data() + P.fluid, P.z.data() + P.fluid, P.wall);
   // 3. Walls (Adami et al. 2012). With implicit viscosity the viscous rates see the step's start
@@ -233,7 +233,7 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
     }
   }
   const MirroredVelocity mirrored{start_v_[0].data(), start_v_[1].data(), start_v_[2].data()};
-  extrapolate_walls(P, grid_, fluid_grid_, kernel, terms, eos(), start ? &mirrored : nullptr);
+  extrapolate_walls(P, fluid_grid_, kernel, terms, eos(), start ? &mirrored : nullptr);
   {
     const long n = static_cast<long>(P.size());
     work_.volume.resize(P.size());
@@ -255,7 +255,7 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   pairs += m.pairs;
   pairs_ += pairs;
   // 6. The flow's force on the walls that report it.
-  wall_reactions(P, grid_, fluid_grid_, kernel, terms, work_, groups_, wall_force_, wall_group_);
+  wall_reactions(P, fluid_grid_, kernel, terms, work_, groups_, wall_force_, wall_group_);
 
   const long nf = static_cast<long>(P.fluid);
   double mu_max = 0.0;
@@ -310,7 +310,7 @@ void SphSystem::mirror_weights(const K& kernel) {
   for (long w = nf; w < n; ++w) {
     const std::size_t first = c.wall_col.size();
     double sum = 0.0;
-    if (grid_.marked_near(x[w], y[w], z[w])) {
+    if (fluid_grid_.marked_near(x[w], y[w], z[w])) {
       fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double, double, double, double r2) {
         const double wgt = kernel.w(std::sqrt(r2));
         c.wall_col.push_back(j);

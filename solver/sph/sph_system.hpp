@@ -189,10 +189,10 @@ class SphSystem {
   bool energy_;
   Real3 body_{};
   ParticleArrays p_;
-  NeighbourGrid grid_;
-  NeighbourGrid fluid_grid_;  // fluid particles only: the walls' Adami sums look at nothing else
-  NeighbourGrid wall_grid_;   // walls only (indices from the first wall): the momentum pass's wall pairs
-  PairSchedule pair_schedule_;  // the momentum pass's order over fluid_grid_ (sph/pair_schedule.hpp)
+  NeighbourGrid grid_;        // every particle: reorder's cell order
+  NeighbourGrid fluid_grid_;  // fluid only, all marked: the walls' Adami sums, the pair passes' fluid pairs
+  NeighbourGrid wall_grid_;   // walls only (indices from the first wall): the pair passes' wall pairs
+  PairSchedule pair_schedule_;  // the pair passes' order over fluid_grid_ (sph/pair_schedule.hpp)
   // Fluid only, sparse (O(N) memory), for the rows' count of isolated particles: the step's own
   // grid may be stale by then (particles removed after the rates).
   mutable NeighbourGrid lone_grid_;

@@ -8,7 +8,7 @@
 namespace sphfdem {
 
 template <class K>
-void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& grid_, const NeighbourGrid& fluid_grid_, const K& kernel,
+void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid_, const K& kernel,
                        const RateTerms& terms, const FluidEos& eos_, const MirroredVelocity* start_velocity) {
   const long nf = static_cast<long>(P.fluid), n = static_cast<long>(P.size());
   const double* x = P.x.data();
@@ -23,7 +23,7 @@ void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& grid_, const Neig
 #pragma omp parallel for schedule(static)
   for (long w = nf; w < n; ++w) {
     // A wall with no fluid within reach is not seen by any fluid particle: skip its sums.
-    if (!grid_.marked_near(x[w], y[w], z[w])) {
+    if (!fluid_grid_.marked_near(x[w], y[w], z[w])) {
       P.p[w] = background;
       P.vx[w] = P.wx[w], P.vy[w] = P.wy[w], P.vz[w] = P.wz[w];
       if (start) svx_all[w] = P.wx[w], svy_all[w] = P.wy[w], svz_all[w] = P.wz[w];
@@ -59,9 +59,9 @@ void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& grid_, const Neig
   }
 }
 
-template void extrapolate_walls(ParticleArrays&, const NeighbourGrid&, const NeighbourGrid&, const CubicSplineKernel&,
+template void extrapolate_walls(ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&,
                                 const RateTerms&, const FluidEos&, const MirroredVelocity*);
-template void extrapolate_walls(ParticleArrays&, const NeighbourGrid&, const NeighbourGrid&, const WendlandC2Kernel&,
+template void extrapolate_walls(ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&,
                                 const RateTerms&, const FluidEos&, const MirroredVelocity*);
 
 }  // namespace sphfdem

@@ -12,8 +12,8 @@
 
 namespace sphfdem {
 
-// Extrapolates every wall particle (indices fluid..size-1). `grid` holds every particle, with
-// the fluid marked; `fluid_grid` the fluid alone. With start != nullptr (implicit viscosity),
+// Extrapolates every wall particle (indices fluid..size-1). `fluid_grid` holds the fluid alone,
+// every particle marked (walls far from any fluid are skipped). With start != nullptr (implicit viscosity),
 // the walls mirror the fluid's start velocity too, into start->[xyz][w] for the viscous rates.
 struct MirroredVelocity {
   double* x;
@@ -21,7 +21,7 @@ struct MirroredVelocity {
   double* z;
 };
 template <class K>
-void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& grid, const NeighbourGrid& fluid_grid, const K& kernel,
+void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel,
                        const RateTerms& terms, const FluidEos& eos, const MirroredVelocity* start);
 
 }  // namespace sphfdem

@@ -14,7 +14,7 @@ int wall_group_of(const std::vector<WallGroup>& groups, std::int64_t id) {
 }
 
 template <class K>
-void wall_reactions(const ParticleArrays& P, const NeighbourGrid& grid_, const NeighbourGrid& fluid_grid_,
+void wall_reactions(const ParticleArrays& P, const NeighbourGrid& fluid_grid_,
                     const K& kernel, const RateTerms& terms, const RateWork& work, std::vector<WallGroup>& groups_,
                     std::vector<double>& wall_force_, std::vector<int>& wall_group_) {
   if (groups_.empty()) return;
@@ -32,7 +32,7 @@ void wall_reactions(const ParticleArrays& P, const NeighbourGrid& grid_, const N
 #pragma omp parallel for schedule(static)
   for (long w = nf; w < n; ++w) {
     const int gr = wall_group_[w - nf] = wall_group_of(groups_, P.id[w]);
-    if (gr < 0 || !grid_.marked_near(x[w], y[w], z[w])) continue;
+    if (gr < 0 || !fluid_grid_.marked_near(x[w], y[w], z[w])) continue;
     const double rhow = P.rho[w], mw = P.mass[w], pw = prho2[w];
     double fx = 0.0, fy = 0.0, fz = 0.0;
     fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
@@ -65,10 +65,10 @@ void wall_reactions(const ParticleArrays& P, const NeighbourGrid& grid_, const N
   }
 }
 
-template void wall_reactions(const ParticleArrays&, const NeighbourGrid&, const NeighbourGrid&,
+template void wall_reactions(const ParticleArrays&, const NeighbourGrid&,
                              const CubicSplineKernel&, const RateTerms&, const RateWork&, std::vector<WallGroup>&,
                              std::vector<double>&, std::vector<int>&);
-template void wall_reactions(const ParticleArrays&, const NeighbourGrid&, const NeighbourGrid&,
+template void wall_reactions(const ParticleArrays&, const NeighbourGrid&,
                              const WendlandC2Kernel&, const RateTerms&, const RateWork&, std::vector<WallGroup>&,
                              std::vector<double>&, std::vector<int>&);
 

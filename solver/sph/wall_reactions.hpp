@@ -26,7 +26,7 @@ int wall_group_of(const std::vector<WallGroup>& groups, std::int64_t id);
 // force: 3 per wall particle (index - fluid) [N]; group: per wall particle, its group or -1.
 // The groups' totals are summed serially in index order: the same on any thread count.
 template <class K>
-void wall_reactions(const ParticleArrays& P, const NeighbourGrid& grid, const NeighbourGrid& fluid_grid,
+void wall_reactions(const ParticleArrays& P, const NeighbourGrid& fluid_grid,
                     const K& kernel, const RateTerms& terms, const RateWork& work, std::vector<WallGroup>& groups,
                     std::vector<double>& force, std::vector<int>& group);
 
