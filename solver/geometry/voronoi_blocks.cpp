@@ -6,6 +6,7 @@
 #include <CGAL/Triangulation_vertex_base_with_info_3.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <map>
 #include <unordered_map>
@@ -86,6 +87,13 @@ std::vector<Cell> voronoi_cells(const std::vector<Vec3>& seeds, const Vec3& lo, 
   return cells;
 }
 
+// Smallest altitude of tetrahedron (a, b, c, d), signed as its volume: 3 V / (largest face area).
+double signed_min_height(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  const double largest = std::max({(c - b).cross(d - b).norm(), (c - a).cross(d - a).norm(),
+                                   (b - a).cross(d - a).norm(), (b - a).cross(c - a).norm()});
+  return largest > 0.0 ? 6.0 * tetrahedron_volume(a, b, c, d) / largest : 0.0;
+}
+
 // Volume and centroid of a cell from its fan of tetrahedra about the corner average.
 std::pair<double, Vec3> cell_centroid(const Cell& cell) {
   Vec3 ref = Vec3::Zero();
@@ -106,7 +114,11 @@ std::pair<double, Vec3> cell_centroid(const Cell& cell) {
 }
 
 // Welds corners closer than tol to one representative, in an order that does not depend on
-// CGAL's internal order (sorted coordinates), and snaps corners to the box planes.
+// CGAL's internal order (sorted coordinates), and snaps corners to the box planes. A corner
+// joins only a representative that lies on every box plane the corner lies on: a corner of a
+// boundary face never leaves its plane, so the cells still fill the box exactly (without this,
+// tolerances above ~0.15 of the block size pulled boundary corners off their planes and lost
+// up to 0.4 % of the volume).
 class Welder {
  public:
   Welder(double tol, const Vec3& lo, const Vec3& hi) : tol_(tol), lo_(lo), hi_(hi) {}
@@ -116,29 +128,24 @@ class Welder {
     // representatives, so welding never pulls a boundary face off its plane.
     std::vector<std::pair<int, Vec3>> sorted;
     for (const Vec3& p : raw_) {
-      Vec3 q = p;
-      int planes = 0;
-      for (int d = 0; d < 3; ++d) {
-        const double snap = 1e-9 * (hi_[d] - lo_[d]);
-        if (std::fabs(q[d] - lo_[d]) <= snap) q[d] = lo_[d], ++planes;
-        if (std::fabs(q[d] - hi_[d]) <= snap) q[d] = hi_[d], ++planes;
-      }
-      sorted.push_back({-planes, q});
+      const Vec3 q = snapped(p);
+      sorted.push_back({-std::popcount(planes(q)), q});
     }
     std::sort(sorted.begin(), sorted.end(), [](const auto& a, const auto& b) {
       if (a.first != b.first) return a.first < b.first;
       return std::lexicographical_compare(a.second.data(), a.second.data() + 3, b.second.data(), b.second.data() + 3);
     });
     for (const auto& [rank, q] : sorted) {
-      const Vec3& p = q;
-      if (find(p) >= 0) continue;
+      if (find(q) >= 0) continue;
       const int id = static_cast<int>(points_.size());
       points_.push_back(q);
-      anchors_.push_back(p);
-      grid_[cell_key(p)].push_back(id);
+      plane_mask_.push_back(planes(q));
+      grid_[cell_key(q)].push_back(id);
     }
   }
-  int find(const Vec3& p) const {
+  int find(const Vec3& raw) const {
+    const Vec3 p = snapped(raw);
+    const unsigned need = planes(p);
     const auto k = cell_index(p);
     int best = -1;
     double best_d = tol_;
@@ -148,7 +155,8 @@ class Welder {
           auto it = grid_.find(pack(k[0] + dx, k[1] + dy, k[2] + dz));
           if (it == grid_.end()) continue;
           for (int id : it->second) {
-            const double d = (anchors_[id] - p).norm();
+            if ((plane_mask_[id] & need) != need) continue;
+            const double d = (points_[id] - p).norm();
             if (d <= best_d && (best < 0 || d < best_d || id < best)) best = id, best_d = d;
           }
         }
@@ -157,6 +165,23 @@ class Welder {
   const Vec3& point(int id) const { return points_[id]; }
 
  private:
+  Vec3 snapped(const Vec3& p) const {
+    Vec3 q = p;
+    for (int d = 0; d < 3; ++d) {
+      const double snap = 1e-9 * (hi_[d] - lo_[d]);
+      if (std::fabs(q[d] - lo_[d]) <= snap) q[d] = lo_[d];
+      if (std::fabs(q[d] - hi_[d]) <= snap) q[d] = hi_[d];
+    }
+    return q;
+  }
+  unsigned planes(const Vec3& q) const {  // bit 2d: on the low plane of axis d, 2d+1: the high one
+    unsigned m = 0;
+    for (int d = 0; d < 3; ++d) {
+      if (q[d] == lo_[d]) m |= 1u << (2 * d);
+      if (q[d] == hi_[d]) m |= 1u << (2 * d + 1);
+    }
+    return m;
+  }
   std::array<long, 3> cell_index(const Vec3& p) const {
     return {static_cast<long>(std::floor(p.x() / tol_)), static_cast<long>(std::floor(p.y() / tol_)),
             static_cast<long>(std::floor(p.z() / tol_))};
@@ -171,7 +196,8 @@ class Welder {
   }
   double tol_;
   Vec3 lo_, hi_;
-  std::vector<Vec3> raw_, points_, anchors_;
+  std::vector<Vec3> raw_, points_;
+  std::vector<unsigned> plane_mask_;
   std::unordered_map<long long, std::vector<int>> grid_;
 };
 
@@ -208,11 +234,16 @@ BlockMesh voronoi_blocks(const VoronoiBlockParams& p) {
 
   BlockMesh mesh;
   mesh.blocks = static_cast<int>(cells.size());
-  // Face centres shared by the two cells of an interior face, keyed by (lower, higher) cell.
-  std::map<std::pair<int, int>, Vec3> shared_centre;
+  // 4. Each cell's faces as welded corner ids (consecutive repeats removed; faces welded to
+  //    fewer than three corners vanish, on both sides alike) and its centre, the corner average.
+  struct WeldedFace {
+    int neighbour = -1;
+    std::vector<int> ids;  // in order around the face, outward for this cell
+  };
+  std::vector<std::vector<WeldedFace>> faces(cells.size());
+  std::vector<Vec3> centre(cells.size(), Vec3::Zero());
   for (int i = 0; i < mesh.blocks; ++i) {
-    // The cell's faces as welded corner ids, consecutive repeats removed.
-    std::vector<std::pair<int, std::vector<int>>> faces;
+    std::vector<int> distinct;
     for (const auto& f : cells[i].faces) {
       std::vector<int> ids;
       for (const auto& q : f.corners) {
@@ -221,11 +252,86 @@ BlockMesh voronoi_blocks(const VoronoiBlockParams& p) {
         if (ids.empty() || ids.back() != id) ids.push_back(id);
       }
       while (ids.size() > 1 && ids.front() == ids.back()) ids.pop_back();
-      if (ids.size() >= 3) faces.push_back({f.neighbour, std::move(ids)});
+      if (ids.size() < 3) continue;
+      for (int id : ids)
+        if (std::find(distinct.begin(), distinct.end(), id) == distinct.end()) distinct.push_back(id);
+      faces[i].push_back({f.neighbour, std::move(ids)});
     }
+    for (int id : distinct) centre[i] += welder.point(id);
+    centre[i] /= static_cast<double>(distinct.size());
+  }
+  // 5. Triangulate each face once (shared by its two cells, so both sides of an interface carry
+  //    the same triangles) and join each triangle to the cell centre. A tetrahedron's critical
+  //    step scales with its smallest altitude, so each face takes, of the fan about its corner
+  //    average and every triangulation of its corner polygon, the one whose worst tetrahedron
+  //    (on either side) has the largest smallest altitude. The fan suits round faces; thin faces
+  //    are better cut along their length, where the fan would put its centre next to a long edge.
+  struct FaceMesh {
+    Vec3 centre = Vec3::Zero();              // used when a triangle has corner -1
+    std::vector<std::array<int, 3>> triangles;  // welded ids (-1: the face centre), outward for the lower cell
+  };
+  std::map<std::pair<int, int>, FaceMesh> shared;
+  auto triangulate = [&](int i, const WeldedFace& f) {
+    const std::vector<int>& ids = f.ids;
+    const int n = static_cast<int>(ids.size());
+    FaceMesh fm;
+    for (int id : ids) fm.centre += welder.point(id);
+    fm.centre /= static_cast<double>(n);
+    if (f.neighbour < 0) {
+      for (int d = 0; d < 3; ++d) {  // boundary face centres lie exactly on their box plane
+        bool lo_plane = true, hi_plane = true;
+        for (int id : ids) {
+          lo_plane = lo_plane && welder.point(id)[d] == p.min[d];
+          hi_plane = hi_plane && welder.point(id)[d] == p.max[d];
+        }
+        if (lo_plane) fm.centre[d] = p.min[d];
+        if (hi_plane) fm.centre[d] = p.max[d];
+      }
+    }
+    auto pos = [&](int id) -> const Vec3& { return id < 0 ? fm.centre : welder.point(id); };
+    // Quality of triangle (a, b, c), outward for cell i: the smaller signed smallest altitude of
+    // its tetrahedra with the two cell centres (negative when one would be inverted).
+    auto quality = [&](int a, int b, int c) {
+      double q = signed_min_height(centre[i], pos(a), pos(b), pos(c));
+      if (f.neighbour >= 0) q = std::min(q, signed_min_height(centre[f.neighbour], pos(a), pos(c), pos(b)));
+      return q;
+    };
+    double fan = INFINITY;
+    for (int k = 0; k < n; ++k) fan = std::min(fan, quality(-1, ids[k], ids[(k + 1) % n]));
+    // Max-min triangulation of the polygon by dynamic programming over its diagonals
+    // (best[a][b]: the best worst triangle of the sub-polygon a..b); n is small (< 20).
+    std::vector<double> best(static_cast<std::size_t>(n * n), INFINITY);
+    std::vector<int> split(static_cast<std::size_t>(n * n), -1);
+    for (int len = 2; len < n; ++len)
+      for (int a = 0; a + len < n; ++a) {
+        const int b = a + len;
+        double& out = best[a * n + b];
+        out = -INFINITY;
+        for (int k = a + 1; k < b; ++k) {
+          // best[] of a single edge stays at +inf
+          const double q = std::min({best[a * n + k], best[k * n + b], quality(ids[a], ids[k], ids[b])});
+          if (q > out) out = q, split[a * n + b] = k;
+        }
+      }
+    if (n > 3 && !(best[n - 1] > fan)) {
+      for (int k = 0; k < n; ++k) fm.triangles.push_back({-1, ids[k], ids[(k + 1) % n]});
+    } else {
+      std::vector<std::pair<int, int>> todo = {{0, n - 1}};
+      while (!todo.empty()) {
+        const auto [a, b] = todo.back();
+        todo.pop_back();
+        if (b - a < 2) continue;
+        const int k = split[a * n + b];
+        fm.triangles.push_back({ids[a], ids[k], ids[b]});
+        todo.push_back({a, k});
+        todo.push_back({k, b});
+      }
+    }
+    return fm;
+  };
+  for (int i = 0; i < mesh.blocks; ++i) {
     // Block-local nodes: its corners (by welded id), its face centres, its centre.
     std::map<int, int> local;
-    const int base = static_cast<int>(mesh.nodes.size());
     auto corner_node = [&](int id) {
       auto [it, inserted] = local.try_emplace(id, static_cast<int>(mesh.nodes.size()));
       if (inserted) {
@@ -234,43 +340,36 @@ BlockMesh voronoi_blocks(const VoronoiBlockParams& p) {
       }
       return it->second;
     };
-    for (const auto& [nb, ids] : faces)
-      for (int id : ids) corner_node(id);
-    Vec3 centre = Vec3::Zero();
-    for (int k = base; k < static_cast<int>(mesh.nodes.size()); ++k) centre += mesh.nodes[k];
-    centre /= static_cast<double>(mesh.nodes.size() - base);
+    for (const auto& f : faces[i])
+      for (int id : f.ids) corner_node(id);
     const int centre_node = static_cast<int>(mesh.nodes.size());
-    mesh.nodes.push_back(centre);
+    mesh.nodes.push_back(centre[i]);
     mesh.node_block.push_back(i);
-    for (const auto& [nb, ids] : faces) {
-      Vec3 fc = Vec3::Zero();
-      if (nb >= 0) {
-        const auto key = std::minmax(i, nb);
-        auto it = shared_centre.find(key);
-        if (it == shared_centre.end()) {
-          for (int id : ids) fc += welder.point(id);
-          fc /= static_cast<double>(ids.size());
-          it = shared_centre.emplace(key, fc).first;
-        }
-        fc = it->second;
+    for (const auto& f : faces[i]) {
+      FaceMesh own;
+      const FaceMesh* fm = &own;
+      bool reversed = false;
+      if (f.neighbour >= 0) {
+        const auto key = std::minmax(i, f.neighbour);
+        auto it = shared.find(key);
+        if (it == shared.end()) it = shared.emplace(key, triangulate(i, f)).first;
+        fm = &it->second;
+        reversed = i != key.first;
       } else {
-        for (int id : ids) fc += welder.point(id);
-        fc /= static_cast<double>(ids.size());
-        for (int d = 0; d < 3; ++d) {  // boundary face centres lie exactly on their box plane
-          bool lo_plane = true, hi_plane = true;
-          for (int id : ids) {
-            lo_plane = lo_plane && welder.point(id)[d] == p.min[d];
-            hi_plane = hi_plane && welder.point(id)[d] == p.max[d];
-          }
-          if (lo_plane) fc[d] = p.min[d];
-          if (hi_plane) fc[d] = p.max[d];
-        }
+        own = triangulate(i, f);
       }
-      const int fc_node = static_cast<int>(mesh.nodes.size());
-      mesh.nodes.push_back(fc);
-      mesh.node_block.push_back(i);
-      for (std::size_t k = 0; k < ids.size(); ++k) {
-        std::array<int, 4> t = {centre_node, fc_node, corner_node(ids[k]), corner_node(ids[(k + 1) % ids.size()])};
+      int fc_node = -1;
+      for (const auto& tri : fm->triangles) {
+        auto node = [&](int id) {
+          if (id >= 0) return corner_node(id);
+          if (fc_node < 0) {
+            fc_node = static_cast<int>(mesh.nodes.size());
+            mesh.nodes.push_back(fm->centre);
+            mesh.node_block.push_back(i);
+          }
+          return fc_node;
+        };
+        std::array<int, 4> t = {centre_node, node(tri[0]), node(tri[reversed ? 2 : 1]), node(tri[reversed ? 1 : 2])};
         const double v = tetrahedron_volume(mesh.nodes[t[0]], mesh.nodes[t[1]], mesh.nodes[t[2]], mesh.nodes[t[3]]);
         if (v < 0.0) std::swap(t[2], t[3]);
         if (std::fabs(v) <= 1e-12 * std::pow(p.block_size, 3)) continue;  // flat sliver of a warped face

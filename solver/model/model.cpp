@@ -93,6 +93,7 @@ std::unique_ptr<FdemSystem> build_structure(const Scene& scene) {
     vp.block_size = st.block_size;
     vp.seed = st.seed;
     vp.lloyd_iterations = static_cast<int>(st.lloyd_iterations);
+    vp.merge_fraction = st.merge_fraction;
     mesh = voronoi_blocks(vp);
   } else if (st.blocks == BlockGenerator::gmsh) {
     mesh = read_gmsh_blocks(st.mesh_file);

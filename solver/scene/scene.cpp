@@ -350,6 +350,9 @@ const SectionBinding<StructureParams>& structure_binding() {
         .integer("seed", &StructureParams::seed, "1", Range::at_least(0), 1L, "seed of the Voronoi points (GSL mt19937)")
         .integer("lloyd_iterations", &StructureParams::lloyd_iterations, "1", Range::closed(0, 100), 10L,
                  "Lloyd relaxation steps (seeds moved to their cells' centroids): rounder blocks, better tetrahedra")
+        .real("merge_fraction", &StructureParams::merge_fraction, "1", Range::closed(0.0, 0.3), 0.1,
+              "Voronoi corners closer than this fraction of block_size are merged (short edges and tiny faces "
+              "vanish); the smallest tetrahedra, which set the stable step, grow with it")
         .real("density", &StructureParams::density, "kg/m^3", Range::positive(), std::nullopt, "rock density")
         .real("youngs_modulus", &StructureParams::youngs_modulus, "Pa", Range::positive(), std::nullopt,
               "Young's modulus of the rock")

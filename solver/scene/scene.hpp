@@ -69,6 +69,7 @@ struct StructureParams {
   double block_size = 0.0;     // target block size [m]
   long seed = 0;
   long lloyd_iterations = 0;
+  double merge_fraction = 0.1;  // of block_size: Voronoi corners closer than this are merged
   double density = 0.0;
   double youngs_modulus = 0.0;
   double poisson_ratio = 0.0;
