@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -305,6 +306,51 @@ TEST(VoronoiBlocks, FillTheBoxWithMatchingInterfaces) {
       if ((c == p.min[d] || c == p.max[d]) && m.nodes[f[1]][d] == c && m.nodes[f[2]][d] == c) on_plane = true;
     }
     EXPECT_TRUE(on_plane);
+  }
+}
+
+// The quality rule of the Voronoi mesher: corners closer than merge_fraction * block_size are
+// merged, and a face whose fan about its centre would leave a tetrahedron lower than
+// fan_altitude * block_size is cut instead by the polygon triangulation whose worst tetrahedron
+// (on either side) is highest. What the stable step needs follows: bounded smallest altitudes,
+// edges, dihedral angles and aspect ratios. Bounds measured over these seeds at merge 0.16, with
+// margin: altitude >= 0.064 L, edge >= 0.118 L, dihedral >= 7.15 deg, aspect ratio <= 7.1 (the
+// dam's fan mesh at 0.1 had aspect ratio 17.3). The box stays exactly filled, also with corners
+// merged onto the box's faces.
+TEST(VoronoiBlocks, MergedCornersBoundTheTetrahedraQuality) {
+  for (long seed = 1; seed <= 5; ++seed) {
+    VoronoiBlockParams p;
+    p.min = Vec3(0, 0, 0);
+    p.max = Vec3(12, 8, 6);
+    p.block_size = 2.0;
+    p.seed = seed;
+    p.merge_fraction = 0.16;
+    const BlockMesh m = voronoi_blocks(p);
+    EXPECT_NEAR(mesh_volume(m), 576.0, 1e-12 * 576.0) << "seed " << seed;
+    EXPECT_NEAR(outer_area(m), 2 * (12 * 8 + 12 * 6 + 8 * 6), 1e-9 * 432) << "seed " << seed;
+    double min_edge = INFINITY, min_height = INFINITY, min_dihedral = INFINITY;
+    static constexpr int faces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    for (const auto& t : m.tetrahedra) {
+      Vec3 x[4], n[4];
+      for (int k = 0; k < 4; ++k) x[k] = m.nodes[t[k]];
+      double largest = 0.0;
+      for (int k = 0; k < 4; ++k) {
+        n[k] = (x[faces[k][1]] - x[faces[k][0]]).cross(x[faces[k][2]] - x[faces[k][0]]);
+        largest = std::max(largest, n[k].norm());
+        n[k].normalize();
+      }
+      min_height = std::min(min_height, 6.0 * tetrahedron_volume(x[0], x[1], x[2], x[3]) / largest);
+      for (int a = 0; a < 4; ++a)
+        for (int b = a + 1; b < 4; ++b) {
+          min_edge = std::min(min_edge, (x[a] - x[b]).norm());
+          // interior dihedral angle between faces a and b: pi minus the angle of their outward normals
+          min_dihedral = std::min(min_dihedral, M_PI - std::acos(std::clamp(n[a].dot(n[b]), -1.0, 1.0)));
+        }
+    }
+    EXPECT_GE(min_edge, 0.1 * p.block_size) << "seed " << seed;
+    EXPECT_GE(min_height, 0.05 * p.block_size) << "seed " << seed;
+    EXPECT_GE(min_dihedral * 180.0 / M_PI, 5.0) << "seed " << seed;
+    EXPECT_LE(worst_aspect_ratio(m), 10.0) << "seed " << seed;
   }
 }
 

@@ -313,7 +313,7 @@ BlockMesh voronoi_blocks(const VoronoiBlockParams& p) {
           if (q > out) out = q, split[a * n + b] = k;
         }
       }
-    if (n > 3 && !(best[n - 1] > fan)) {
+    if (fan >= p.fan_altitude * p.block_size || !(best[n - 1] > fan)) {
       for (int k = 0; k < n; ++k) fm.triangles.push_back({-1, ids[k], ids[(k + 1) % n]});
     } else {
       std::vector<std::pair<int, int>> todo = {{0, n - 1}};

@@ -6,7 +6,10 @@
 // (a point inside the box is never nearer a mirror image than the image's original). A face
 // between two cells is the ring of circumcentres around their Delaunay edge; it is computed
 // once and used by both cells, so the two sides of every interface carry identical triangles.
-// Each cell is meshed into tetrahedra (cell centre, face centre, two consecutive corners).
+// Each cell is meshed into tetrahedra joining its centre to the triangles of its faces; each face
+// is cut either as a fan about its corner average or as a triangulation of its corner polygon,
+// whichever has the larger smallest tetrahedron altitude on both sides (the altitude sets a
+// tetrahedron's critical step; the fan alone left needles on thin faces).
 // CGAL stays in this one translation unit: it is slow to compile.
 #include <array>
 
@@ -21,8 +24,14 @@ struct VoronoiBlockParams {
   long seed = 1;            // GSL mt19937 seed
   int lloyd_iterations = 10;
   // Corners of a cell closer than this fraction of block_size are merged, so that short
-  // Voronoi edges do not leave needle tetrahedra that would dictate a tiny time step.
+  // Voronoi edges do not leave needle tetrahedra that would dictate a tiny time step; no edge
+  // of the mesh is then shorter than this distance (save between corners on two different box
+  // faces, which are never merged, so that the box stays filled).
   double merge_fraction = 0.1;
+  // A face keeps the fan about its centre (the finer cut: one node more, which keeps the blocks'
+  // bending stiffness near that of a finer mesh) unless the fan's worst tetrahedron altitude is
+  // below this fraction of block_size and a polygon triangulation does better.
+  double fan_altitude = 0.08;
 };
 
 BlockMesh voronoi_blocks(const VoronoiBlockParams& p);
