@@ -10,6 +10,8 @@
 #include <cmath>
 #include <vector>
 
+#include <Eigen/Dense>
+
 #include "core/error.hpp"
 #include "core/types.hpp"
 #include "harness/case.hpp"
@@ -20,6 +22,35 @@
 #include "scene/scene.hpp"
 
 namespace sphfdem::verification {
+
+namespace {
+
+// The dominant frequency of a sampled signal: the f that best fits u(t) ~ a + b cos(2 pi f t) +
+// c sin(2 pi f t) in least squares (the peak of the mean-removed periodogram, the same as an FFT
+// peak but not tied to the 1/T grid), scanned over [f_lo, f_hi] in steps of 1e-4 f_lo.
+double dominant_frequency(const std::vector<double>& t, const std::vector<double>& u, double f_lo, double f_hi) {
+  const std::size_t n = t.size();
+  double mean = 0.0;
+  for (double x : u) mean += x;
+  mean /= static_cast<double>(n);
+  double best_f = f_lo, best = -1.0;
+  for (double f = f_lo; f <= f_hi; f += 1e-4 * f_lo) {
+    // Normal equations of [1, cos, sin] on the mean-removed signal; explained sum of squares.
+    Eigen::Matrix3d a = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (std::size_t i = 0; i < n; ++i) {
+      const double w = 2.0 * M_PI * f * t[i];
+      const Eigen::Vector3d row(1.0, std::cos(w), std::sin(w));
+      a += row * row.transpose();
+      b += row * (u[i] - mean);
+    }
+    const double explained = b.dot(a.ldlt().solve(b));
+    if (explained > best) best = explained, best_f = f;
+  }
+  return best_f;
+}
+
+}  // namespace
 
 CaseResult run_fdem_dam(const CaseContext& ctx) {
   CaseResult r;
@@ -69,6 +100,15 @@ CaseResult run_fdem_dam(const CaseContext& ctx) {
     worst = std::max(worst, std::fabs(total[i] + gravity[i]) / scale);
     rows.push_back({time[i], probe[i] * 1e3, (total[i] + gravity[i]) / scale});
   }
+  // The intact dam's stiffness: the frequency of the crest's vertical ringing under the sudden
+  // self-weight (its first vertical mode, ~50 Hz: 2.5 periods in 0.05 s). Neither the mesh nor
+  // the interface stiffness may soften the dam: gated at 2 % of the value of the paper's set-up as
+  // first built (fan mesh, corners merged within 0.1 block sizes, K = 1e12 Pa/m; revision
+  // 3350dfa, same scene, series every 0.2 ms, same fit), 50.248 Hz.
+  const double f_vertical = dominant_frequency(time, probe, 20.0, 120.0);
+  r.metrics.push_back({"crest_vertical_frequency", f_vertical, 50.248, 0.0, 0.02, "rel", "Hz", "blessed",
+                       "dominant frequency of the top node's vertical displacement (least-squares sinusoid fit "
+                       "over the 0.05 s record) against the fan mesh with K = 1e12 Pa/m (revision 3350dfa)"});
   write_csv(ctx.report_dir / "dam.csv", {"time_s", "top_settlement_mm", "energy_balance"}, rows);
   r.metrics.push_back({"energy_balance", worst, 0.0, 0.0, 1e-3, "max", "1", "analytic",
                        "|kinetic + elastic + gravity potential| / max |gravity potential| over the run (energy at "
