@@ -379,6 +379,14 @@ BlockMesh voronoi_blocks(const VoronoiBlockParams& p) {
     }
   }
   mesh.box_volume = size.prod();
+  // Merging moves corners by up to the merge distance; too far, and a cell folds over itself
+  // (an inverted tetrahedron, turned round above, then overlaps its neighbours). The cells of a
+  // sound mesh fill the box to round-off.
+  const double filled = mesh_volume(mesh);
+  SPHFDEM_REQUIRE(input, std::fabs(filled - mesh.box_volume) <= 1e-9 * mesh.box_volume,
+                  "[structure] merge_fraction = " << p.merge_fraction << " folds a Voronoi cell: the blocks' volume "
+                      << "differs from the box's by " << (filled - mesh.box_volume) / mesh.box_volume
+                      << " (relative); allowed: a smaller merge_fraction (0.1 always served so far)");
   detail::find_interfaces(mesh);
   mesh.source = "Voronoi blocks: " + std::to_string(mesh.blocks) + " cells, seed " + std::to_string(p.seed) + ", " +
                 std::to_string(p.lloyd_iterations) + " Lloyd iterations";
