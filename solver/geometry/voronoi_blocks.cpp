@@ -262,10 +262,12 @@ BlockMesh voronoi_blocks(const VoronoiBlockParams& p) {
   }
   // 5. Triangulate each face once (shared by its two cells, so both sides of an interface carry
   //    the same triangles) and join each triangle to the cell centre. A tetrahedron's critical
-  //    step scales with its smallest altitude, so each face takes, of the fan about its corner
-  //    average and every triangulation of its corner polygon, the one whose worst tetrahedron
-  //    (on either side) has the largest smallest altitude. The fan suits round faces; thin faces
-  //    are better cut along their length, where the fan would put its centre next to a long edge.
+  //    step scales with its smallest altitude. A face keeps the fan about its corner average
+  //    (the finer cut, which keeps the blocks' bending stiffness) unless the fan's worst
+  //    tetrahedron (on either side) is lower than fan_altitude * block_size; then it takes, of
+  //    the fan and every triangulation of its corner polygon, the one whose worst tetrahedron has
+  //    the largest smallest altitude. Thin faces are better cut along their length: the fan puts
+  //    its centre next to a long edge.
   struct FaceMesh {
     Vec3 centre = Vec3::Zero();              // used when a triangle has corner -1
     std::vector<std::array<int, 3>> triangles;  // welded ids (-1: the face centre), outward for the lower cell
