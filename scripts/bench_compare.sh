@@ -8,31 +8,34 @@
 # of the G62 flow at 0.6 m (`sphfdem bench g62_window`, about 5 minutes a revision): wall time per
 # simulated second and the projection of the whole run.
 #
-#   usage: scripts/bench_compare.sh [--repeats N] [--quick] [--g62] OLD [NEW]
+#   usage: scripts/bench_compare.sh [--repeats N] [--quick] [--g62] [--tables-only] OLD [NEW]
 #
 # OLD and NEW are git revisions; NEW defaults to the working tree as it is (built with
 # scripts/build.sh). A revision is built once into /tmp/sphfdem-bench-<sha>/ (Release, the
 # project's default flags: no -march=native). Results: reports/benchmarks/compare/ (README.md
 # with the tables and the ratios, CSVs, PNG plots with gnuplot). Run it on an otherwise idle
-# machine; it takes 30-60 minutes.
+# machine; it takes 30-60 minutes. --tables-only redoes the tables and plots from the results
+# already in reports/benchmarks/compare/ (after a figure was re-run by hand, say).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
 repeats=3
 quick=()
 g62=0
+tables_only=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --repeats) repeats=$2; shift 2 ;;
     --quick) quick=(--quick); shift ;;
     --g62) g62=1; shift ;;
+    --tables-only) tables_only=1; shift ;;
     -h|--help) sed -n 2,14p "$0"; exit 0 ;;
-    -*) echo "bench_compare.sh: unknown option $1 (allowed: --repeats N, --quick, --g62)" >&2; exit 2 ;;
+    -*) echo "bench_compare.sh: unknown option $1 (allowed: --repeats N, --quick, --g62, --tables-only)" >&2; exit 2 ;;
     *) break ;;
   esac
 done
 if [ $# -lt 1 ] || [ $# -gt 2 ]; then
-  echo "usage: scripts/bench_compare.sh [--repeats N] [--quick] [--g62] OLD [NEW]" >&2
+  echo "usage: scripts/bench_compare.sh [--repeats N] [--quick] [--g62] [--tables-only] OLD [NEW]" >&2
   exit 2
 fi
 old_rev=$(git rev-parse --verify --quiet "$1^{commit}") || { echo "bench_compare.sh: '$1' is not a revision of this repository" >&2; exit 2; }
@@ -53,6 +56,8 @@ build_rev() {
   fi
   echo "$dir"
 }
+new_name=${new_rev:0:12}
+if [ "$tables_only" -eq 0 ]; then
 old_dir=$(build_rev "$old_rev")
 old_bin=$old_dir/build/bin/sphfdem
 old_root=$old_dir/src
@@ -60,18 +65,21 @@ if [ -n "$new_rev" ]; then
   new_dir=$(build_rev "$new_rev")
   new_bin=$new_dir/build/bin/sphfdem
   new_root=$new_dir/src
-  new_name=${new_rev:0:12}
 else
   bash scripts/build.sh >/dev/null
   new_bin=$root/build/bin/sphfdem
   new_root=$root
   new_name="working tree ($(git rev-parse --short HEAD)$(git diff --quiet HEAD -- solver || echo ', modified'))"
 fi
+fi
 
 out=$root/reports/benchmarks/compare
-rm -rf "$out" && mkdir -p "$out"
 export OMP_WAIT_POLICY=PASSIVE
-started=$(date -u +%FT%TZ)
+if [ "$tables_only" -eq 0 ]; then
+rm -rf "$out" && mkdir -p "$out"
+date -u +%FT%TZ > "$out/started"
+echo "$new_name" > "$out/new_name"
+"$new_bin" --version | sed -n 's/^flags: *//p' > "$out/flags"
 # 1. The dam break, old then new.
 "$old_bin" bench dambreak --repeats "$repeats" "${quick[@]}" --root "$old_root" --reports "$out/old" >/dev/null
 "$new_bin" bench dambreak --repeats "$repeats" "${quick[@]}" --root "$new_root" --reports "$out/new" >/dev/null
@@ -79,6 +87,7 @@ started=$(date -u +%FT%TZ)
 if [ ${#quick[@]} -eq 0 ]; then
   "$old_bin" verify poiseuille_bingham --threads 2 --root "$old_root" --reports "$out/old/verify" >/dev/null || true
   "$new_bin" verify poiseuille_bingham --threads 2 --root "$new_root" --reports "$out/new/verify" >/dev/null || true
+  rm -rf "$out"/old/verify/*/runs "$out"/new/verify/*/runs  # the runs' outputs: megabytes, not figures
 fi
 # 3. The G62 window, old then new.
 if [ "$g62" -eq 1 ]; then
@@ -92,10 +101,14 @@ if [ -x "$lmp" ] && [ -f "$peer" ]; then
   if [ ${#quick[@]} -eq 0 ]; then LMP=$lmp bash "$peer" > "$out/lammps.txt" 2>&1 || true
   else LMP=$lmp bash "$peer" 0.02:200 > "$out/lammps.txt" 2>&1 || true; fi
 fi
-finished=$(date -u +%FT%TZ)
+date -u +%FT%TZ > "$out/finished"
+fi
+started=$(cat "$out/started")
+finished=$(cat "$out/finished")
+new_name=$(cat "$out/new_name")
 
 # The tables: one CSV per figure, and README.md.
-python3 - "$out" "$old_rev" "$new_name" "$started" "$finished" "$(nproc)" "$("$new_bin" --version | sed -n 's/^flags: *//p')" <<'EOF'
+python3 - "$out" "$old_rev" "$new_name" "$started" "$finished" "$(nproc)" "$(cat "$out/flags")" <<'EOF'
 import csv, os, re, sys
 out, old_rev, new_name, started, finished, cores, flags = sys.argv[1:8]
 def rows(path):
