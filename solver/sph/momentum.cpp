@@ -81,7 +81,7 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
   grids.schedule.run([&](std::uint32_t s, int slab) {
     const long i = sorted[s];
     const double vxi = vx_[i], vyi = vy_[i], vzi = vz_[i], rhoi = rho_[i], mi = mass_[i], voli = volume[i];
-    const double pi_term = p_[i] / (rhoi * rhoi), ci = sound[i], li = lscale_[i];
+    const double pi_term = prho2[i], ci = sound[i], li = lscale_[i];  // p_i / rho_i^2, once per particle
     const double gi = gscale_[i];
     double axi = 0.0, ayi = 0.0, azi = 0.0, dei = 0.0, drho = 0.0;
     double visc_power = 0.0, av_power = 0.0, wall_power = 0.0, ddelta = 0.0;  // energy budget only
