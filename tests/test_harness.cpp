@@ -150,6 +150,29 @@ TEST(Bless, RefusesResultsOfUncommittedCode) {
   EXPECT_EQ(read_json(ref / "regression" / "BLESSED.json")["git_revision"], "abc-dirty");
 }
 
+// A case's extended series is blessed from an extended run; blessing a later run without it
+// (the main job's) keeps that series and its tolerance, and updates the others.
+TEST(Bless, KeepsTheExtendedSeriesOfAnEarlierBlessing) {
+  test::TempDir dir("bless_extended");
+  const auto report = dir / "reports" / "c";
+  const auto ref = dir / "reference_data" / "c";
+  std::filesystem::create_directories(report / "regression");
+  write_json(report / "result.json", {{"status", "pass"}, {"program", {{"git_revision", "abc"}}}});
+  write_csv(report / "regression" / "s.csv", {"t"}, {{1.0}});
+  write_csv(report / "regression" / "s_extended.csv", {"t"}, {{2.0}});
+  write_json(report / "regression" / "compare.json",
+             {{"s.csv", {{"rtol", 1e-9}, {"atol", 0.0}}}, {"s_extended.csv", {{"rtol", 1e-6}, {"atol", 0.0}}}});
+  bless_case("c", report, ref, "extended run", false);
+  std::filesystem::remove(report / "regression" / "s_extended.csv");
+  write_csv(report / "regression" / "s.csv", {"t"}, {{3.0}});
+  write_json(report / "regression" / "compare.json", {{"s.csv", {{"rtol", 1e-8}, {"atol", 0.0}}}});
+  bless_case("c", report, ref, "main job's run", false);
+  const auto tol = read_json(ref / "regression" / "compare.json");
+  EXPECT_EQ(tol["s.csv"]["rtol"], 1e-8);
+  EXPECT_EQ(tol["s_extended.csv"]["rtol"], 1e-6);
+  EXPECT_TRUE(std::filesystem::exists(ref / "regression" / "s_extended.csv"));
+}
+
 // The drift a regression harness exists to catch: the cohesive law's key numbers moved by
 // 0.4 %, far inside its 0.5 % closed-form gates. The case, summary.json and the exit code must
 // all fail; the blessed tolerances, not the ones the case declares today, decide.

@@ -76,7 +76,7 @@ struct CliOptions {
   CLI::App* verify = nullptr;
   std::vector<std::string> case_names;
   int verify_threads = 0;
-  bool heavy = false, list = false, verbose = false;
+  bool heavy = false, extended = false, list = false, verbose = false;
   std::filesystem::path references_dir;
   CLI::App* compare = nullptr;
   std::filesystem::path path_a, path_b;
@@ -121,6 +121,9 @@ void declare_options(CLI::App& app, CliOptions& o) {
                      "blessed references to compare against (default: <root>/reference_data)");
   o.verify->add_option("--threads", o.verify_threads, "OpenMP threads (0 = all cores)")->check(CLI::NonNegativeNumber);
   o.verify->add_flag("--heavy", o.heavy, "include heavy cases when no case is named");
+  o.verify->add_flag("--extended", o.extended,
+                     "also run the cases' extended runs (finer resolutions, sensitivities): reported, not gated, "
+                     "longer than the main job allows");
   o.verify->add_flag("--list", o.list, "list the cases and exit");
   o.verify->add_flag("--verbose", o.verbose, "show the runs' option listings and progress");
 
@@ -192,7 +195,7 @@ int execute(const CLI::App& app, CliOptions& o) {
         std::printf("%-32s %s%s\n", c.name.c_str(), c.summary.c_str(), c.heavy ? " [heavy]" : "");
       return 0;
     }
-    verification::VerifyOptions options{o.root, o.reports_dir, o.references_dir, o.verify_threads, !o.verbose, o.heavy};
+    verification::VerifyOptions options{o.root, o.reports_dir, o.references_dir, o.verify_threads, !o.verbose, o.heavy, o.extended};
     const int rc = verification::run_verification(o.case_names, options);
     std::printf("reports in %s (report.md, summary.json)\n", o.reports_dir.string().c_str());
     return rc;

@@ -277,8 +277,12 @@ CaseResult run_g62_fan(const CaseContext& ctx) {
   }
   auto change = [](double a, double b) { return fmt("%+.1f %%", 100.0 * (b - a) / a); };
   // The two choices the paper does not constrain, each at its second value, at the coarse
-  // resolution (README: a sensitivity, not a fit).
-  {
+  // resolution (README: a sensitivity, not a fit). Two more flow runs: the extended part, so
+  // that the main job keeps to its budget.
+  if (!ctx.extended) {
+    r.notes.push_back("the terrain sensitivities (valley floor slope 0.10, bend radius 200 m, at dp " +
+                      fmt("%.3g", coarse.dp) + " m) are the extended part of this case: sphfdem verify g62_fan --extended");
+  } else {
     G62TerrainParams steep = gp, wide = gp;
     steep.valley_slope = 0.10;
     wide.bend_radius = 200.0;

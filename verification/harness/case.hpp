@@ -58,6 +58,9 @@ struct CaseContext {
   std::filesystem::path report_dir;     // reports/<case>
   int threads = 0;
   bool quiet = true;
+  // Run the extended part too (sphfdem verify --extended): runs that are reported, never gated,
+  // and too long for the main job. A case without one ignores the flag.
+  bool extended = false;
 };
 
 struct CaseResult {

@@ -130,6 +130,16 @@ void bless_case(const std::string& case_name, const std::filesystem::path& repor
     if (!entry.is_regular_file()) continue;
     const auto name = entry.path().filename();
     if (name.extension() == ".part") continue;
+    if (name == "compare.json" && std::filesystem::exists(target / name)) {
+      // A run without a case's extended part declares only the series it wrote: keep the
+      // tolerances of the blessed extended series, which stay as they were.
+      nlohmann::json merged = read_json(target / name);
+      const nlohmann::json declared = read_json(entry.path());
+      for (const auto& [series, tolerance] : declared.items()) merged[series] = tolerance;
+      write_json(target / name, merged);
+      files.push_back(name.string());
+      continue;
+    }
     std::filesystem::copy_file(entry.path(), target / name, std::filesystem::copy_options::overwrite_existing);
     files.push_back(name.string());
   }

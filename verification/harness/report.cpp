@@ -226,6 +226,7 @@ int run_verification(const std::vector<std::string>& names, const VerifyOptions&
     ctx.report_dir = options.reports_dir / info->name;
     ctx.threads = options.threads;
     ctx.quiet = options.quiet;
+    ctx.extended = options.extended;
     // A case's folder holds only what this run wrote: no stale plot or series survives.
     std::filesystem::remove_all(ctx.report_dir);
     std::filesystem::create_directories(ctx.report_dir / "regression");

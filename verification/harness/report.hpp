@@ -15,6 +15,9 @@ struct VerifyOptions {
   int threads = 0;
   bool quiet = true;
   bool include_heavy = false;
+  // Also each case's extended runs (finer resolutions, sensitivities) that do not fit the main
+  // job's budget of about 45 minutes on 2 cores; ctest's heavy label runs them.
+  bool extended = false;
 };
 
 // Runs the named cases (all non-heavy ones when empty); returns 0 when all pass (their gates and

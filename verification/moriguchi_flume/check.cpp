@@ -3,8 +3,9 @@
 // 3.3, Fig. 8-9): the Bingham flow with a friction-angle yield stress, penalty contact with
 // Coulomb friction on the flume (Eq. 8-9). Gates, at the paper's 2880 particles: the peak
 // impact force inside the five experimental peaks' range, and the onset of the impact in the
-// experiment's window. Reported: the same at two finer resolutions with their cost, and the
-// peak's sensitivity to the penalty stiffness k_p. See README.md.
+// experiment's window. Reported: the same at a finer resolution with its cost, and the peak's
+// sensitivity to the penalty stiffness k_p; the extended part (verify --extended) adds a third
+// resolution (19 min of the main job's budget). See README.md.
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -94,7 +95,9 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
   const Scene base = read_scene(ctx.case_dir / "flume.toml");
   const double dp0 = base.sph->dp;
   std::vector<FlumeRun> runs;
-  for (double dp : {dp0, 0.02, 1.0 / 60.0}) {
+  std::vector<double> resolutions = {dp0, 0.02};
+  if (ctx.extended) resolutions.push_back(1.0 / 60.0);
+  for (double dp : resolutions) {
     char label[32];
     std::snprintf(label, sizeof label, "dp%.4g", dp);
     runs.push_back(run_flume(ctx, base, dp, 1.0, label));
@@ -126,8 +129,10 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
     row.push_back(paper.force[i]);
     rows.push_back(std::move(row));
   }
-  write_csv(ctx.report_dir / "force.csv",
-            {"time_s", "dp0025_N", "dp002_N", "dp00167_N", "kp03_N", "kp3_N", "dp0025_raw_N"}, rows);
+  std::vector<std::string> columns = {"time_s", "dp0025_N", "dp002_N"};
+  if (ctx.extended) columns.push_back("dp00167_N");
+  for (const char* c : {"kp03_N", "kp3_N", "dp0025_raw_N"}) columns.push_back(c);
+  write_csv(ctx.report_dir / "force.csv", columns, rows);
   std::vector<std::vector<double>> cost;
   for (const FlumeRun& f : runs) cost.push_back({f.dp, static_cast<double>(f.particles), f.wall_s, f.peak, f.onset});
   write_csv(ctx.report_dir / "convergence.csv", {"dp_m", "particles", "wall_s", "peak_N", "onset_s"}, cost);
@@ -138,8 +143,8 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
   force.xlabel = "time [s]";
   force.ylabel = "force [N]";
   force.series = {{"force.csv", "time_s", "dp0025_N", "2880 particles (dp = 0.025 m)", "lines"},
-                  {"force.csv", "time_s", "dp002_N", "dp = 0.02 m", "lines"},
-                  {"force.csv", "time_s", "dp00167_N", "dp = 0.0167 m", "lines"}};
+                  {"force.csv", "time_s", "dp002_N", "dp = 0.02 m", "lines"}};
+  if (ctx.extended) force.series.push_back({"force.csv", "time_s", "dp00167_N", "dp = 0.0167 m", "lines"});
   std::snprintf(band, sizeof band,
                 "set object 1 rect from graph 0, first %g to graph 1, first %g fc rgb '#dddddd' fs solid 0.5 behind",
                 peak_low, peak_high);
@@ -175,18 +180,26 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
                     f.imbalance, f.moved, 100.0 * f.imbalance / f.moved);
       r.notes.push_back(note);
     }
+  if (!ctx.extended)
+    r.notes.push_back("the third resolution (dp = 0.0167 m, 9720 particles, about 19 min) is the extended part of "
+                      "this case: sphfdem verify moriguchi_flume --extended");
   // Regression: every run's measured numbers at 1e-9, so that a change of the flow shows even
-  // while the gates fail (or pass) either way.
-  std::vector<std::vector<double>> keys;
+  // while the gates fail (or pass) either way; the extended run's in a series of its own.
+  std::vector<std::vector<double>> keys, extended_keys;
   for (const auto* v : {&runs, &kp})
     for (const FlumeRun& f : *v)
-      keys.push_back({f.dp, f.kp_factor, static_cast<double>(f.steps), f.peak, f.peak_time, f.raw_peak, f.onset,
+      (v == &runs && f.dp < 0.02 ? extended_keys : keys)
+          .push_back({f.dp, f.kp_factor, static_cast<double>(f.steps), f.peak, f.peak_time, f.raw_peak, f.onset,
                       f.late, f.imbalance, f.moved});
-  write_csv(ctx.report_dir / "regression" / "flume_runs.csv",
-            {"dp [m]", "kp_factor [1]", "steps [1]", "peak [N]", "peak_time [s]", "raw_peak [N]", "onset [s]",
-             "late_force [N]", "max_imbalance [J]", "energy_scale [J]"},
-            keys);
+  const std::vector<std::string> key_columns = {"dp [m]", "kp_factor [1]", "steps [1]", "peak [N]",
+                                                "peak_time [s]", "raw_peak [N]", "onset [s]", "late_force [N]",
+                                                "max_imbalance [J]", "energy_scale [J]"};
+  write_csv(ctx.report_dir / "regression" / "flume_runs.csv", key_columns, keys);
   r.regression.push_back({"flume_runs", 1e-9, 1e-12});
+  if (!extended_keys.empty()) {
+    write_csv(ctx.report_dir / "regression" / "flume_runs_extended.csv", key_columns, extended_keys);
+    r.regression.push_back({"flume_runs_extended", 1e-9, 1e-12});
+  }
   r.state_hash = paper.hash;
   r.steps = paper.steps;
   r.threads = paper.threads;
