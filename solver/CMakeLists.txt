@@ -27,6 +27,7 @@ add_library(sphfdem_solver
   sph/neighbour_grid.cpp
   sph/inflow.cpp
   sph/laplacian_correction.cpp
+  sph/drucker_prager.cpp
   sph/implicit_viscosity.cpp
   sph/particle_arrays.cpp
   sph/particle_eos.cpp

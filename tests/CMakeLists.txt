@@ -14,6 +14,7 @@ add_executable(sphfdem_unit_tests
   test_geometry.cpp
   test_coupling.cpp
   test_terrain.cpp
+  test_granular.cpp
 )
 target_compile_options(sphfdem_unit_tests PRIVATE ${SPHFDEM_WARNINGS})
 target_compile_definitions(sphfdem_unit_tests PRIVATE SPHFDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -1,0 +1,147 @@
+// The Drucker-Prager soil (sph/drucker_prager.hpp) point by point, against closed forms: the
+// elastic law's uniaxial-strain ratio K0 = nu / (1 - nu), objectivity under rigid rotation, the
+// return landing on the cone (the Mohr-Coulomb states of the matched cones on it exactly),
+// tension cracking at the apex, the plastic work, and the artificial stress.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sph/drucker_prager.hpp"
+
+namespace sphfdem {
+namespace {
+
+constexpr double deg = M_PI / 180.0;
+
+DruckerPragerParams sand(double phi_deg = 30.0, double nu = 0.3, double c = 0.0, double psi_deg = 0.0) {
+  DruckerPragerParams p;
+  p.youngs_modulus = 1.0e7;
+  p.poisson_ratio = nu;
+  p.friction_angle = phi_deg * deg;
+  p.cohesion = c;
+  p.dilatancy_angle = psi_deg * deg;
+  return p;
+}
+
+// Uniaxial compression along z in small steps, the sides held (an oedometer's particle):
+// elastic, sigma_xx / sigma_zz = nu / (1 - nu) and sigma_zz = (K + 4 G / 3) eps_zz.
+TEST(DruckerPrager, UniaxialStrainGivesK0) {
+  for (double nu : {0.2, 0.3, 0.4}) {
+    const DruckerPrager law(sand(30.0, nu, 1.0e6));  // a cohesion that keeps it elastic
+    double s[6] = {};
+    const double L[9] = {0, 0, 0, 0, 0, 0, 0, 0, -1.0};  // 1/s
+    const double dt = 1e-6;
+    for (int n = 0; n < 1000; ++n) EXPECT_FALSE(law.update(s, L, dt).yielded);
+    const double eps = -1e-3;
+    EXPECT_NEAR(s[0] / s[2], nu / (1.0 - nu), 1e-12);
+    EXPECT_NEAR(s[1] / s[2], nu / (1.0 - nu), 1e-12);
+    EXPECT_NEAR(s[2] / ((law.bulk_modulus() + 4.0 * law.shear_modulus() / 3.0) * eps), 1.0, 1e-9);
+    EXPECT_EQ(s[3], 0.0);
+  }
+}
+
+// A rigid spin about z turns the stress with the body: after a quarter turn, sigma_xx and
+// sigma_yy have swapped (to the explicit step's first-order error) and the trace is kept.
+TEST(DruckerPrager, JaumannRateIsObjectiveUnderRigidRotation) {
+  const DruckerPrager law(sand(30.0, 0.3, 1.0e9));
+  const double omega = 1.0;  // rad/s
+  const double L[9] = {0, -omega, 0, omega, 0, 0, 0, 0, 0};  // v = omega e_z x r
+  double s[6] = {-100.0, -10.0, -50.0, 0.0, 0.0, 0.0};
+  const int steps = 100000;
+  const double dt = 0.5 * M_PI / omega / steps;
+  for (int n = 0; n < steps; ++n) law.update(s, L, dt);
+  EXPECT_NEAR(s[0], -10.0, 0.05);
+  EXPECT_NEAR(s[1], -100.0, 0.05);
+  EXPECT_NEAR(s[2], -50.0, 1e-12);
+  EXPECT_NEAR(s[0] + s[1] + s[2], -160.0, 1e-9);
+}
+
+// The matched cones pass through Mohr-Coulomb's failure states: the outer cone through
+// triaxial compression (sigma_3 / sigma_1 = K_a, the major stress alone), the inner one through
+// triaxial extension.
+TEST(DruckerPrager, MatchedConesPassThroughMohrCoulombStates) {
+  for (double phi : {20.0, 30.0, 40.0}) {
+    const double ka = (1.0 - std::sin(phi * deg)) / (1.0 + std::sin(phi * deg));
+    DruckerPragerParams p = sand(phi);
+    p.match = MohrCoulombMatch::outer_cone;
+    const double compression[6] = {-ka, -ka, -1.0, 0, 0, 0};
+    EXPECT_NEAR(DruckerPrager(p).yield_function(compression), 0.0, 1e-12);
+    p.match = MohrCoulombMatch::inner_cone;
+    const double extension[6] = {-1.0, -1.0, -ka, 0, 0, 0};
+    EXPECT_NEAR(DruckerPrager(p).yield_function(extension), 0.0, 1e-12);
+    // Plane strain (Bui 2008 Eq. 24): alpha = tan phi / sqrt(9 + 12 tan^2 phi).
+    const double t = std::tan(phi * deg);
+    EXPECT_NEAR(DruckerPrager(sand(phi, 0.3, 1000.0)).alpha_phi(), t / std::sqrt(9.0 + 12.0 * t * t), 1e-15);
+    EXPECT_NEAR(DruckerPrager(sand(phi, 0.3, 1000.0)).k_c(), 3000.0 / std::sqrt(9.0 + 12.0 * t * t), 1e-12);
+  }
+}
+
+// A trial state outside the cone lands on it, the deviator keeping its direction; without
+// dilatancy the mean stress is kept (Bui 2008's stress scaling), with it the mean stress grows
+// in compression by 3 K alpha_psi dlambda. The plastic work is positive.
+TEST(DruckerPrager, ReturnLandsOnTheCone) {
+  for (double psi : {0.0, 10.0}) {
+    const DruckerPrager law(sand(30.0, 0.3, 200.0, psi));
+    double s[6] = {-1000.0, -200.0, -300.0, 250.0, -100.0, 40.0};
+    const double trial[6] = {s[0], s[1], s[2], s[3], s[4], s[5]};
+    ASSERT_GT(law.yield_function(s), 0.0);
+    const StressUpdate u = law.return_to_cone(s);
+    EXPECT_TRUE(u.yielded);
+    EXPECT_FALSE(u.cracked);
+    EXPECT_NEAR(law.yield_function(s), 0.0, 1e-9);
+    EXPECT_GT(u.plastic_work, 0.0);
+    const double m0 = (trial[0] + trial[1] + trial[2]) / 3.0, m1 = (s[0] + s[1] + s[2]) / 3.0;
+    if (psi == 0.0) EXPECT_NEAR(m1, m0, 1e-12);
+    else EXPECT_LT(m1, m0);
+    // The deviators are parallel: each component in the same ratio.
+    const double ratio = s[3] / trial[3];
+    EXPECT_GT(ratio, 0.0);
+    EXPECT_LT(ratio, 1.0);
+    EXPECT_NEAR(s[4] / trial[4], ratio, 1e-12);
+    EXPECT_NEAR((s[0] - m1) / (trial[0] - m0), ratio, 1e-12);
+  }
+  // Inside the cone nothing changes.
+  const DruckerPrager law(sand());
+  double s[6] = {-100.0, -100.0, -100.0, 10.0, 0.0, 0.0};
+  const StressUpdate u = law.return_to_cone(s);
+  EXPECT_FALSE(u.yielded || u.cracked);
+  EXPECT_EQ(s[3], 10.0);
+  EXPECT_EQ(u.plastic_work, 0.0);
+}
+
+// Tension beyond what the cohesion allows goes to the apex, I1 = k_c / alpha_phi; a
+// cohesionless sand carries none at all.
+TEST(DruckerPrager, TensionCracksToTheApex) {
+  const DruckerPrager law(sand(30.0, 0.3, 100.0));
+  double s[6] = {500.0, 400.0, 300.0, 0.0, 0.0, 0.0};
+  const StressUpdate u = law.return_to_cone(s);
+  EXPECT_TRUE(u.cracked || u.yielded);
+  EXPECT_NEAR(s[0] + s[1] + s[2], law.k_c() / law.alpha_phi(), 1e-9);
+  EXPECT_LE(law.yield_function(s), 1e-9);
+  const DruckerPrager dry(sand(30.0, 0.3, 0.0));
+  double t[6] = {10.0, -5.0, -5.0, 1.0, 0.0, 0.0};
+  dry.return_to_cone(t);
+  EXPECT_LE(t[0] + t[1] + t[2], 1e-12);
+  EXPECT_LE(dry.yield_function(t), 1e-9);
+}
+
+// Gray et al. 2001: zero in compression; -epsilon sigma / rho^2 along a tensile principal
+// direction, in any frame.
+TEST(ArtificialStress, ActsOnTensilePrincipalStressesOnly) {
+  double r[6];
+  const double compressed[6] = {-10.0, -20.0, -30.0, 1.0, 2.0, 3.0};
+  artificial_stress(compressed, 2.0, 0.5, r);
+  for (double v : r) EXPECT_EQ(v, 0.0);
+  // Uniaxial tension T along (1, 1, 0) / sqrt 2: sigma = T n n^T.
+  const double T = 8.0;
+  const double tension[6] = {T / 2, T / 2, 0.0, T / 2, 0.0, 0.0};
+  artificial_stress(tension, 2.0, 0.5, r);
+  const double rt = -0.5 * T / 4.0;
+  EXPECT_NEAR(r[0], rt / 2, 1e-12);
+  EXPECT_NEAR(r[1], rt / 2, 1e-12);
+  EXPECT_NEAR(r[3], rt / 2, 1e-12);
+  EXPECT_NEAR(r[2], 0.0, 1e-12);
+}
+
+}  // namespace
+}  // namespace sphfdem
