@@ -28,6 +28,7 @@ add_library(sphfdem_solver
   sph/inflow.cpp
   sph/laplacian_correction.cpp
   sph/drucker_prager.cpp
+  sph/granular_flow.cpp
   sph/implicit_viscosity.cpp
   sph/particle_arrays.cpp
   sph/particle_eos.cpp

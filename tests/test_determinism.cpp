@@ -62,6 +62,17 @@ TEST(Determinism, DamBreakIsBitIdenticalOnOneAndTwoThreads) {
       "detdam");
 }
 
+TEST(Determinism, SoilIsBitIdenticalOnOneAndTwoThreads) {
+  // The Drucker-Prager oedometer (issue 17) while it falls onto its own stiffness: stress rates,
+  // the walls' deviator, the tensor pair term, the serial return; artificial stress on (the
+  // layer is in compression, but the principal-axes decomposition still runs where it is not).
+  expect_thread_independent(
+      read_scene(source / "verification" / "granular_closed_forms" / "oedometer.toml", SceneUse::run,
+                 {"run.end_time=0.02", "output.snapshot_interval=0", "output.snapshots=false", "sph.reorder_interval=7",
+                  "material.artificial_stress=0.5", "material.cohesion=0"}),
+      "detsoil");
+}
+
 TEST(Determinism, FdemStructureIsBitIdenticalOnOneAndTwoThreads) {
   // A bonded Voronoi structure (about 70 blocks, several thousand elements: the element loops
   // run threaded) under gravity.

@@ -2,6 +2,8 @@
 // fail with Error(input) whose message names the file, the line and the key.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "core/error.hpp"
 #include "model/model.hpp"
 #include "scene/scene.hpp"
@@ -124,7 +126,39 @@ const BadCase bad_cases[] = {
      8, "viscosity_integration", "allowed there: \"explicit\""},
     {"slope_out_of_range", "[material]\nreference_density = 1000\nsound_speed = 1480\nus_up_slope = 11\n", 4,
      "us_up_slope", "out of range"},
+    // A soil's signal speed follows from E and nu: a second one is refused, as is a missing E.
+    {"soil_with_sound_speed",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1500\nsound_speed = 50\nrheology = \"drucker_prager\"\n"
+     "youngs_modulus = 5e6\n[sph]\ndp = 0.1\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0]\n"
+     "max = [0.5, 0.5, 0.5]\n",
+     5, "sound_speed", "follows from youngs_modulus"},
+    {"soil_without_youngs_modulus",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1500\nrheology = \"drucker_prager\"\n[sph]\ndp = 0.1\n"
+     "[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n",
+     3, "youngs_modulus", "needs youngs_modulus > 0"},
+    {"soil_dilatancy_above_friction",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1500\nrheology = \"drucker_prager\"\nyoungs_modulus = 5e6\n"
+     "friction_angle = 30\ndilatancy_angle = 35\n[sph]\ndp = 0.1\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
+     "[[fluid_box]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n",
+     8, "dilatancy_angle", "need 0 <= psi <= phi"},
+    {"fluid_without_sound_speed",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1000\n[sph]\ndp = 0.1\n[domain]\nmin = [0, 0, 0]\n"
+     "max = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n",
+     3, "sound_speed", "needs sound_speed > 0"},
 };
+
+// A soil's sound speed is its P-wave speed, derived and echoed.
+TEST(SceneReader, SoilDerivesItsWaveSpeed) {
+  const Scene s = read_scene_string(
+      "[run]\nend_time = 1\n[material]\nreference_density = 1500\nrheology = \"drucker_prager\"\n"
+      "youngs_modulus = 5e6\npoisson_ratio = 0.3\nfriction_angle = 30\n[sph]\ndp = 0.1\n[domain]\nmin = [0, 0, 0]\n"
+      "max = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n",
+      "soil.toml");
+  const double K = 5e6 / (3.0 * 0.4), G = 5e6 / 2.6;
+  EXPECT_NEAR(s.material->sound_speed, std::sqrt((K + 4.0 * G / 3.0) / 1500.0), 1e-12);
+  EXPECT_EQ(s.echo["material"]["sound_speed"], s.material->sound_speed);
+  EXPECT_EQ(s.material->rheology, RheologyModel::drucker_prager);
+}
 
 // Shown by GoogleTest instead of the struct's bytes.
 void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }

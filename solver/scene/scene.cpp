@@ -93,8 +93,9 @@ const SectionBinding<MaterialParams>& material_binding() {
              "equation of state: us_up, the linear Us-Up Mie-Grueneisen form (Eq. 20); tait, weakly compressible water")
         .real("reference_density", &MaterialParams::reference_density, "kg/m^3", Range::positive(),
               std::nullopt, "rho0, density at zero pressure")
-        .real("sound_speed", &MaterialParams::sound_speed, "m/s", Range::positive(), std::nullopt,
-              "c0, bulk sound speed at rest (Eq. 19)")
+        .real("sound_speed", &MaterialParams::sound_speed, "m/s", Range::non_negative(), 0.0,
+              "c0, bulk sound speed at rest (Eq. 19); required, except with rheology = drucker_prager, whose "
+              "signal speed is the elastic law's P-wave speed sqrt((K + 4 G / 3) / rho0)")
         .real("us_up_slope", &MaterialParams::us_up_slope, "1", Range::closed(0.0, 10.0), 0.0,
               "s, slope of the shock-speed/particle-speed line Us = c0 + s Up (Eq. 19); required with eos = us_up")
         .real("gruneisen_gamma0", &MaterialParams::gruneisen_gamma0, "1", Range::closed(0.0, 10.0), 0.0,
@@ -104,8 +105,13 @@ const SectionBinding<MaterialParams>& material_binding() {
         .real("background_pressure", &MaterialParams::background_pressure, "Pa", Range::any(), 0.0,
               "constant added to the EOS pressure (keeps SPH particles apart in flows with free tension)")
         .choice("rheology", &MaterialParams::rheology,
-                {{"newtonian", RheologyModel::newtonian}, {"bingham", RheologyModel::bingham}}, RheologyModel::newtonian,
-                "shear behaviour: newtonian, or bingham = Eq. 21 (Herschel-Bulkley, regularised by eta0)")
+                {{"newtonian", RheologyModel::newtonian},
+                 {"bingham", RheologyModel::bingham},
+                 {"drucker_prager", RheologyModel::drucker_prager}},
+                RheologyModel::newtonian,
+                "shear behaviour: newtonian; bingham = Eq. 21 (Herschel-Bulkley, regularised by eta0); drucker_prager "
+                "= an elastic-perfectly plastic soil with a stress tensor per particle (Bui et al. 2008), for sand "
+                "that can rest on a slope")
         .real("dynamic_viscosity", &MaterialParams::dynamic_viscosity, "Pa s", Range::non_negative(), 1.0e-3,
               "viscosity of a newtonian material")
         .real("yield_stress", &MaterialParams::yield_stress, "Pa", Range::non_negative(), 0.0,
@@ -118,7 +124,29 @@ const SectionBinding<MaterialParams>& material_binding() {
               "n of the Herschel-Bulkley law above the yield stress (Eq. 21 has n = 1)")
         .real("friction_angle", &MaterialParams::friction_angle, "deg", Range::closed(0.0, 60.0), 0.0,
               "with rheology = bingham: yield stress yield_stress + max(p, 0) tan(friction_angle) (Mohr-Coulomb, "
-              "as Moriguchi et al. 2009 for dry sand); 0: Eq. 21 as it stands");
+              "as Moriguchi et al. 2009 for dry sand); 0: Eq. 21 as it stands. With rheology = drucker_prager: the "
+              "Mohr-Coulomb friction angle phi the cone is matched to")
+        .real("youngs_modulus", &MaterialParams::youngs_modulus, "Pa", Range::non_negative(), 0.0,
+              "E of the elastic law; required with rheology = drucker_prager")
+        .real("poisson_ratio", &MaterialParams::poisson_ratio, "1", Range::closed(0.0, 0.49), 0.3,
+              "nu of the elastic law (rheology = drucker_prager)")
+        .real("cohesion", &MaterialParams::cohesion, "Pa", Range::non_negative(), 0.0,
+              "Mohr-Coulomb cohesion c (rheology = drucker_prager)")
+        .real("dilatancy_angle", &MaterialParams::dilatancy_angle, "deg", Range::closed(0.0, 60.0), 0.0,
+              "psi of the plastic potential, 0 <= psi <= friction_angle; 0: no plastic volume change "
+              "(rheology = drucker_prager)")
+        .choice("cone_match", &MaterialParams::cone_match,
+                {{"plane_strain", ConeMatch::plane_strain},
+                 {"outer_cone", ConeMatch::outer_cone},
+                 {"inner_cone", ConeMatch::inner_cone}},
+                ConeMatch::plane_strain,
+                "how the Drucker-Prager cone is fitted to Mohr-Coulomb: plane_strain (Bui et al. 2008 Eq. 24), or "
+                "through the pyramid's compression (outer) or extension (inner) edges")
+        .real("artificial_stress", &MaterialParams::artificial_stress, "1", Range::closed(0.0, 2.0), 0.5,
+              "epsilon of Gray et al. 2001's artificial stress against the tensile instability "
+              "(rheology = drucker_prager); 0: none")
+        .real("artificial_stress_exponent", &MaterialParams::artificial_stress_exponent, "1",
+              Range::closed(1.0, 10.0), 2.55, "n of the artificial stress's weight (W_ij / W(dp))^n");
     return b;
   }();
   return binding;
@@ -171,6 +199,10 @@ const SectionBinding<SphParams>& sph_binding() {
                 "rate (the mean of the two velocity gradients, rescaled to the pair's velocity difference; "
                 "sph/pair_shear_rate.hpp), which follows a yield surface inside one dp: use it for eta0 >> k. Wall "
                 "pairs take the fluid particle's viscosity either way")
+        .real("velocity_damping", &SphParams::velocity_damping, "1/s", Range::non_negative(), 0.0,
+              "zeta of a damping force -zeta v per unit mass on every flow particle: dynamic relaxation, to bring a "
+              "state to rest (e.g. a soil under its own weight before a test); 0: none. It is not physics: keep it "
+              "out of a flow's run")
         .vec3("body_acceleration", &SphParams::body_acceleration, "m/s^2", Range::any(), Real3{0.0, 0.0, -9.81},
               "gravity or any body force per unit mass")
         .integer("reorder_interval", &SphParams::reorder_interval, "1", Range::at_least(0), 25L,

@@ -284,6 +284,36 @@ void check_sound_speed(const Scene& s) {
                       << " m/s here (about 10 times the largest flow speed is the usual choice)");
 }
 
+// A soil's signal speed is its elastic law's, not a free parameter: a sound speed given beside
+// E and nu would be a second, contradicting one. The walls' density from their extrapolated
+// pressure (sph/wall_extrapolation.cpp) uses a linear EOS p = rho0 c^2 (rho / rho0 - 1) with it.
+void derive_granular_wave_speed(Scene& s) {
+  MaterialParams& m = *s.material;
+  if (m.rheology != RheologyModel::drucker_prager) {
+    SPHFDEM_REQUIRE(input, m.sound_speed > 0.0,
+                    s.where("material") << "[material] needs sound_speed > 0 [m/s] (c0 of Eq. 19)");
+    return;
+  }
+  SPHFDEM_REQUIRE(input, !s.lines.count("material.sound_speed"),
+                  s.where("material.sound_speed")
+                      << "[material] sound_speed = " << m.sound_speed
+                      << " m/s: with rheology = \"drucker_prager\" the signal speed follows from youngs_modulus, "
+                         "poisson_ratio and reference_density; remove it");
+  SPHFDEM_REQUIRE(input, !s.lines.count("material.eos"),
+                  s.where("material.eos") << "[material] eos: with rheology = \"drucker_prager\" the pressure is "
+                                             "the stress tensor's, -tr(sigma) / 3; remove eos");
+  SPHFDEM_REQUIRE(input, m.youngs_modulus > 0.0,
+                  s.where("material") << "[material] rheology = \"drucker_prager\" needs youngs_modulus > 0 [Pa]");
+  const double nu = m.poisson_ratio, E = m.youngs_modulus;
+  const double K = E / (3.0 * (1.0 - 2.0 * nu)), G = E / (2.0 * (1.0 + nu));
+  m.sound_speed = std::sqrt((K + 4.0 * G / 3.0) / m.reference_density);
+  m.eos = EosModel::tait;
+  m.tait_gamma = 1.0;
+  s.echo["material"]["sound_speed"] = m.sound_speed;
+  s.echo["material"]["eos"] = "tait";
+  s.echo["material"]["tait_gamma"] = 1.0;
+}
+
 void check_sph(const Scene& s) {
   const SphParams& sph = *s.sph;
   SPHFDEM_REQUIRE(input, s.material.has_value(),
@@ -338,6 +368,17 @@ void check_sph(const Scene& s) {
                     s.where("material") << "[material] rheology = \"bingham\" needs eta0 > 0 [Pa s] (Eq. 21)");
     SPHFDEM_REQUIRE(input, m.consistency > 0.0,
                     s.where("material") << "[material] rheology = \"bingham\" needs consistency > 0 [Pa s^n] (Eq. 21)");
+  }
+  if (m.rheology == RheologyModel::drucker_prager) {
+    SPHFDEM_REQUIRE(input, !s.structure,
+                    s.where("material.rheology") << "[material] rheology = \"drucker_prager\" with a [structure]: "
+                                                    "the soil is not coupled to FDEM blocks yet (issue 17); use "
+                                                    "bingham, or walls and surfaces");
+    SPHFDEM_REQUIRE(input, m.dilatancy_angle <= m.friction_angle,
+                    s.where("material.dilatancy_angle")
+                        << "[material] dilatancy_angle = " << m.dilatancy_angle
+                        << " deg exceeds friction_angle = " << m.friction_angle
+                        << " deg: the plastic work would be negative (need 0 <= psi <= phi)");
   }
   const DomainParams& d = *s.domain;
   const double support = 2.0 * sph.h_over_dp * sph.dp;
@@ -440,10 +481,10 @@ void check_combinations(const Scene& s, SceneUse use) {
   if (s.sph) check_sph(s);
   check_unique_names(s);
   if (s.material && s.material->friction_angle > 0.0) {
-    SPHFDEM_REQUIRE(input, s.material->rheology == RheologyModel::bingham,
+    SPHFDEM_REQUIRE(input, s.material->rheology != RheologyModel::newtonian,
                     s.where("material.friction_angle") << "[material] friction_angle = " << s.material->friction_angle
                                                        << " deg needs rheology = \"bingham\" (it makes the yield "
-                                                          "stress grow with pressure)");
+                                                          "stress grow with pressure) or \"drucker_prager\"");
   }
   for (const char* section : {"domain", "fluid_box", "wall_box", "inflow", "surface"}) {
     const std::string name = section;
@@ -584,6 +625,7 @@ Scene read_table(const toml::table& root, const std::filesystem::path& file, Sce
   take(spring_mass_binding(), sections, scene.spring_mass, scene);
   take(bar_binding(), sections, scene.bar, scene);
   take(material_binding(), sections, scene.material, scene);
+  if (scene.material) derive_granular_wave_speed(scene);
   take(sph_binding(), sections, scene.sph, scene);
   take(domain_binding(), sections, scene.domain, scene);
   take_all(fluid_box_binding(), repeated, scene.fluid_boxes, scene);

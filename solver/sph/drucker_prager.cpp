@@ -110,7 +110,7 @@ StressUpdate DruckerPrager::return_to_cone(double sigma[6]) const {
   return out;
 }
 
-StressUpdate DruckerPrager::update(double sigma[6], const double L[9], double dt) const {
+void DruckerPrager::elastic_rate(const double sigma[6], const double L[9], double rate[6]) const {
   // The strain rate and the spin.
   const double exx = L[0], eyy = L[4], ezz = L[8];
   const double exy = 0.5 * (L[1] + L[3]), exz = 0.5 * (L[2] + L[6]), eyz = 0.5 * (L[5] + L[7]);
@@ -125,12 +125,18 @@ StressUpdate DruckerPrager::update(double sigma[6], const double L[9], double dt
   const double jxz = wxz * (szz - sxx) + wxy * syz - wyz * sxy;
   const double jyz = wyz * (szz - syy) - wxy * sxz - wxz * sxy;
   const double lam = K_ - 2.0 * G_ / 3.0;  // K tr I + 2 G dev = lambda tr I + 2 G eps
-  sigma[XX] += dt * (jxx + 2.0 * G_ * exx + lam * vol);
-  sigma[YY] += dt * (jyy + 2.0 * G_ * eyy + lam * vol);
-  sigma[ZZ] += dt * (jzz + 2.0 * G_ * ezz + lam * vol);
-  sigma[XY] += dt * (jxy + 2.0 * G_ * exy);
-  sigma[XZ] += dt * (jxz + 2.0 * G_ * exz);
-  sigma[YZ] += dt * (jyz + 2.0 * G_ * eyz);
+  rate[XX] = jxx + 2.0 * G_ * exx + lam * vol;
+  rate[YY] = jyy + 2.0 * G_ * eyy + lam * vol;
+  rate[ZZ] = jzz + 2.0 * G_ * ezz + lam * vol;
+  rate[XY] = jxy + 2.0 * G_ * exy;
+  rate[XZ] = jxz + 2.0 * G_ * exz;
+  rate[YZ] = jyz + 2.0 * G_ * eyz;
+}
+
+StressUpdate DruckerPrager::update(double sigma[6], const double L[9], double dt) const {
+  double rate[6];
+  elastic_rate(sigma, L, rate);
+  for (int a = 0; a < 6; ++a) sigma[a] += dt * rate[a];
   return return_to_cone(sigma);
 }
 

@@ -53,6 +53,9 @@ class DruckerPrager {
   explicit DruckerPrager(const DruckerPragerParams& p);
   // Advances sigma (6, [Pa]) over dt [s] with the velocity gradient L (9, [1/s]).
   StressUpdate update(double sigma[6], const double L[9], double dt) const;
+  // The elastic predictor's rate alone (Jaumann), d sigma / dt [Pa/s]: update() is sigma +=
+  // dt rate, then return_to_cone.
+  void elastic_rate(const double sigma[6], const double L[9], double rate[6]) const;
   // The return alone, for a trial stress: brings sigma onto or inside the cone.
   StressUpdate return_to_cone(double sigma[6]) const;
   // f = alpha_phi I1 + sqrt(J2) - k_c [Pa]: <= 0 inside the cone.

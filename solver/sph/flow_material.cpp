@@ -1,5 +1,6 @@
 #include "sph/flow_material.hpp"
 
+#include "sph/granular_flow.hpp"
 #include "sph/viscoplastic_flow.hpp"
 
 namespace sphfdem {
@@ -9,7 +10,7 @@ void FlowMaterial::declare_state(ParticleArrays& P) const {
 }
 
 std::unique_ptr<FlowMaterial> make_flow_material(const MaterialParams& m) {
-  // One law today; the scene's [material] will name the others.
+  if (m.rheology == RheologyModel::drucker_prager) return std::make_unique<GranularFlow>(m);
   return std::make_unique<ViscoplasticFlow>(m);
 }
 

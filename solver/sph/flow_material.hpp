@@ -19,7 +19,7 @@
 namespace sphfdem {
 
 // The implementations, for the one dispatch per rates.
-enum class FlowModel { viscoplastic };
+enum class FlowModel { viscoplastic, granular };
 
 // What a material's stable step may depend on, at the last rates.
 struct FlowStepInputs {

@@ -12,7 +12,8 @@ namespace sphfdem {
 
 // The scene's choices, as the reader decides them once (scene/scene.cpp names them).
 enum class EosModel { us_up, tait };
-enum class RheologyModel { newtonian, bingham };
+enum class RheologyModel { newtonian, bingham, drucker_prager };
+enum class ConeMatch { plane_strain, outer_cone, inner_cone };  // sph/drucker_prager.hpp
 enum class DensityDiffusionForm { fourtakas, molteni };
 enum class ViscosityIntegration { explicit_kicks, implicit_euler };
 enum class PairViscosity { harmonic, pair_shear_rate };
@@ -31,7 +32,15 @@ struct MaterialParams {
   double eta0 = 0.0;
   double consistency = 0.0;
   double flow_index = 1.0;
-  double friction_angle = 0.0;
+  double friction_angle = 0.0;  // [deg]
+  // rheology = drucker_prager (sph/granular_flow.hpp)
+  double youngs_modulus = 0.0;   // [Pa]
+  double poisson_ratio = 0.3;    // [1]
+  double cohesion = 0.0;         // [Pa]
+  double dilatancy_angle = 0.0;  // [deg]
+  ConeMatch cone_match = ConeMatch::plane_strain;
+  double artificial_stress = 0.5;           // epsilon of Gray et al. 2001 [1]; 0: none
+  double artificial_stress_exponent = 2.55; // n [1]
 };
 
 struct SphParams {
@@ -56,6 +65,7 @@ struct SphParams {
   double implicit_tolerance = 1e-10;                // relative residual of the implicit solve [1]
   long implicit_max_iterations = 2000;
   PairViscosity pair_viscosity = PairViscosity::harmonic;  // see sph/pair_shear_rate.hpp
+  double velocity_damping = 0.0;  // [1/s]
 };
 
 struct DomainParams {

@@ -16,7 +16,7 @@ namespace {
 // continuity, the viscous term and its tensor, the budget's powers): with them constants, the
 // compiler drops what a scene does not use from the innermost loop instead of testing it at
 // every pair.
-template <class K, bool fused, bool viscous, bool tensor, bool budget>
+template <class K, bool fused, bool viscous, bool tensor, bool budget, bool stress = false>
 MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K& kernel, const RateTerms& terms,
                              const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work) {
   const long nf = static_cast<long>(P.fluid);
@@ -52,6 +52,11 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
   const double* sound = work.sound.data();
   const double* volume = work.volume.data();
   const double* prho2 = work.prho2.data();
+  // A soil's deviator and artificial stress (sph/granular_flow.hpp).
+  const double* sterm = work.stress_term.data();
+  const double* art = work.artificial.data();
+  const bool artificial = stress && !work.artificial.empty();
+  const double art_n = terms.artificial_stress_exponent, inv_wdp = terms.w_dp > 0.0 ? 1.0 / terms.w_dp : 0.0;
   std::uint32_t* visc_col = work.coupling.col.data();
   double* visc_coef = work.coupling.coef.data();
   if (implicit) work.cursor.assign(work.coupling.start.begin(), work.coupling.start.end() - 1);
@@ -134,6 +139,28 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
       ax_[j] += pfj * dx;
       ay_[j] += pfj * dy;
       az_[j] += pfj * dz;
+      if (stress) {
+        // (s_i / rho_i^2 + s_j / rho_j^2 + (R_i + R_j) f^n) . grad W, Bui et al. 2008 Eq. 25
+        const double* ti = sterm + 6 * i;
+        const double* tj = sterm + 6 * static_cast<long>(j);
+        double t[6];
+        for (int a = 0; a < 6; ++a) t[a] = ti[a] + tj[a];
+        if (artificial) {
+          const double fn = std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n);
+          const double* ri = art + 6 * i;
+          const double* rj = art + 6 * static_cast<long>(j);
+          for (int a = 0; a < 6; ++a) t[a] += (ri[a] + rj[a]) * fn;
+        }
+        const double c = f * gscale;
+        const double tx = (t[0] * dx + t[3] * dy + t[4] * dz) * c, ty = (t[3] * dx + t[1] * dy + t[5] * dz) * c,
+                     tz = (t[4] * dx + t[5] * dy + t[2] * dz) * c;
+        axi += mj * tx;
+        ayi += mj * ty;
+        azi += mj * tz;
+        ax_[j] -= mi * tx;
+        ay_[j] -= mi * ty;
+        az_[j] -= mi * tz;
+      }
       if (budget) {
         // v . (this pair's artificial term) for each side
         const double avq = av * f * gscale;
@@ -208,6 +235,22 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
         axi += pf * dx;
         ayi += pf * dy;
         azi += pf * dz;
+        if (stress) {
+          // the wall's deviator is the soil's nearby (granular_flow.cpp); no artificial stress of its own
+          const double* ti = sterm + 6 * i;
+          const double* tw = sterm + 6 * j;
+          double t[6];
+          for (int a = 0; a < 6; ++a) t[a] = ti[a] + tw[a];
+          if (artificial) {
+            const double fn = std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n);
+            const double* ri = art + 6 * i;
+            for (int a = 0; a < 6; ++a) t[a] += ri[a] * fn;
+          }
+          const double c = mj * f * gscale;
+          axi += (t[0] * dx + t[3] * dy + t[4] * dz) * c;
+          ayi += (t[3] * dx + t[1] * dy + t[5] * dz) * c;
+          azi += (t[4] * dx + t[5] * dy + t[2] * dz) * c;
+        }
         // A wall carried by a structure hands the pair's reaction to it: the power that reaches
         // the structure, -(its force on i).w_j, is in the structure's energy, so the flow's side
         // of the budget takes the pair's terms on the velocity relative to the wall, v_i - w_j.
@@ -257,11 +300,13 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
     slab_pairs[slab] += count;
     slab_mu[slab] = std::max(slab_mu[slab], mu_max);
   });
+  const double zeta = terms.damping;
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < nf; ++i) {
     ax_[i] += g[0];
     ay_[i] += g[1];
     az_[i] += g[2];
+    if (zeta > 0.0) ax_[i] -= zeta * vx_[i], ay_[i] -= zeta * vy_[i], az_[i] -= zeta * vz_[i];
   }
   MomentumResult r;
   for (std::size_t k = 0; k < grids.schedule.slabs(); ++k) {
@@ -280,6 +325,12 @@ MomentumResult momentum(ParticleArrays& P, const PairGrids& grids, const K& kern
     return terms.budget ? momentum_pass<K, fused, viscous, tensor, true>(P, grids, kernel, terms, material, viscous_velocity, work)
                         : momentum_pass<K, fused, viscous, tensor, false>(P, grids, kernel, terms, material, viscous_velocity, work);
   };
+  if (terms.stress) {
+    // A soil: inviscid, with the deviator's term; kernel correction as the scene says (the
+    // velocity gradient the stress follows needs the gradient pass anyway).
+    return terms.budget ? momentum_pass<K, false, false, false, true, true>(P, grids, kernel, terms, material, viscous_velocity, work)
+                        : momentum_pass<K, false, false, false, false, true>(P, grids, kernel, terms, material, viscous_velocity, work);
+  }
   if (terms.fused) return pass.template operator()<true, false, false>();
   if (!terms.viscous) return pass.template operator()<false, false, false>();
   if (!terms.tensor) return pass.template operator()<false, true, false>();

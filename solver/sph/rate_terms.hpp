@@ -31,6 +31,10 @@ struct RateTerms {
   bool pair_rate = false; // Eq. 21 at each pair's own shear rate
   bool budget = false;    // per-particle powers of the energy budget
   bool energy = false;    // the EOS depends on the internal energy (Eq. 12 is integrated)
+  bool stress = false;    // a soil's stress tensor (sph/granular_flow.hpp): its deviator in momentum
+  double artificial_stress_exponent = 0.0;  // n of (W_ij / W(dp))^n; 0: no artificial stress
+  double w_dp = 0.0;      // W(dp) [1/m^3]
+  double damping = 0.0;   // [sph] velocity_damping [1/s]: a = ... - zeta v (bringing states to rest)
   std::int64_t carried_begin = 0, carried_end = 0;  // ids of the walls a structure carries
 };
 
@@ -55,6 +59,9 @@ struct RateWork {
   ViscousCoupling coupling;        // the viscous pair coefficients (implicit)
   std::vector<std::size_t> cursor; // per fluid particle: the next free slot of its coupling row (implicit)
   std::vector<double> power_visc, power_av, power_delta, power_wall;  // [W] per fluid particle (budget)
+  // A soil (sph/granular_flow.hpp): s / rho^2 per particle, fluid and walls (6 each); the
+  // artificial stress per fluid particle (6); the walls' extrapolated deviator (6 per wall).
+  std::vector<double> stress_term, artificial, wall_deviator;
 };
 
 // The velocity the viscous rates see: the step's start velocity with implicit viscosity

@@ -35,6 +35,7 @@ SphSystem::SphSystem(SphSetup setup)
   pair_rate_ = params_.pair_viscosity == PairViscosity::pair_shear_rate && material_.rheology == RheologyModel::bingham;
   p_ = std::move(setup.particles);
   flow_->declare_state(p_);
+  if (flow_->model() == FlowModel::granular) granular_ = static_cast<const GranularFlow*>(flow_.get());
   groups_ = std::move(setup.wall_groups);
   next_id_ = static_cast<std::int64_t>(p_.size());
   inflows_ = std::move(setup.inflows);
@@ -109,7 +110,7 @@ SphEnergy SphSystem::energy(bool states) const {
     for (std::size_t i = 0; i < nf; ++i) {
       ke[i] = kinetic_energy(i);
       pe[i] = potential_energy(i);
-      u[i] = stored_energy(i);
+      u[i] = granular_ ? soil_elastic_energy(i) : stored_energy(i);
     }
     E.kinetic = pairwise_sum(ke);
     E.potential = pairwise_sum(pe);
@@ -168,6 +169,12 @@ void SphSystem::compute_rates() {
       else rates(WendlandC2Kernel(h_), material);
       break;
     }
+    case FlowModel::granular: {
+      const ViscoplasticFlow& material = granular_->passes();
+      if (kernel_type_ == KernelType::cubic_spline) rates(CubicSplineKernel(h_), material);
+      else rates(WendlandC2Kernel(h_), material);
+      break;
+    }
   }
   if (contact_) {
     ParticleArrays& P = p_;
@@ -195,7 +202,13 @@ RateTerms SphSystem::rate_terms() const {
   t.viscous = viscous_material();
   // An inviscid material without kernel correction needs no velocity gradient: continuity then
   // runs inside the momentum pass, one neighbour traversal per step, not two.
-  t.fused = !t.correct && !t.viscous;
+  t.stress = granular_ != nullptr;
+  t.damping = params_.velocity_damping;
+  t.fused = !t.correct && !t.viscous && !t.stress;
+  if (granular_ && granular_->artificial_stress() > 0.0) {
+    t.artificial_stress_exponent = granular_->artificial_stress_exponent();
+    t.w_dp = kernel_type_ == KernelType::cubic_spline ? CubicSplineKernel(h_).w(params_.dp) : WendlandC2Kernel(h_).w(params_.dp);
+  }
   t.tensor = t.correct && t.viscous;
   t.implicit = implicit_ && t.viscous;
   t.pair_rate = pair_rate_;
@@ -214,6 +227,7 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   const RateTerms terms = rate_terms();
   // 1. Fluid pressures from the EOS.
   fluid_pressures(P, eos());
+  if (granular_) GranularFlow::pressures(P);  // a soil's pressure is its stress's, -tr(sigma) / 3
   // 2. Neighbour grids: over the fluid (the walls' sums, the pair passes' fluid pairs and their
   // order) and over the walls (the pair passes' wall pairs).
   // Every fluid particle is marked: walls with no fluid near are skipped through marked_near.
@@ -234,6 +248,7 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   }
   const MirroredVelocity mirrored{start_v_[0].data(), start_v_[1].data(), start_v_[2].data()};
   extrapolate_walls(P, fluid_grid_, kernel, terms, eos(), start ? &mirrored : nullptr);
+  if (granular_) extrapolate_wall_deviator(P, fluid_grid_, kernel, work_);
   {
     const long n = static_cast<long>(P.size());
     work_.volume.resize(P.size());
@@ -249,6 +264,7 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   // 4. Fluid: continuity, the velocity gradient and its correction, shear rate and viscosity.
   const PairGrids pair_grids{fluid_grid_, P.wall > 0 ? &wall_grid_ : nullptr, pair_schedule_};
   long long pairs = velocity_gradient_and_continuity(P, pair_grids, kernel, terms, material, viscous_velocity, work_);
+  if (granular_) granular_->stress_rates(P, work_);
   // 5. Fluid: momentum and, for an energy-dependent EOS, internal energy.
   sound_speeds_and_pressure_terms(P, eos(), work_.sound, work_.prho2);
   const MomentumResult m = momentum(P, pair_grids, kernel, terms, material, viscous_velocity, work_);
@@ -387,6 +403,8 @@ void SphSystem::kick(double dt, double t) {
     if (energy) P.e[i] += dt * P.de[i];
   }
   if (tally) inflow_work_ += pairwise_sum(guide_work_);
+  // A soil's stress advances with the same kicks as its density, then returns to the cone.
+  if (granular_) granular_->advance_stress(P, dt, &plastic_dissipated_);
   if (contact_)
     contact_->friction(P.fluid, dt, P.mass.data(), P.vx.data(), P.vy.data(), P.vz.data(),
                        guided ? P.guided_until.data() : nullptr, t);

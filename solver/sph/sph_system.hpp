@@ -18,6 +18,7 @@
 
 #include "contact/particle_surface.hpp"
 #include "sph/flow_material.hpp"
+#include "sph/granular_flow.hpp"
 #include "sph/fluid_eos.hpp"
 #include "sph/implicit_viscosity.hpp"
 #include "sph/inflow.hpp"
@@ -107,6 +108,8 @@ class SphSystem {
   double smoothing_length() const { return h_; }
   double rest_density() const { return eos().reference_density(); }
   const FlowMaterial& flow_material() const { return *flow_; }
+  // A soil's plastic work so far [J] (0 for other materials).
+  double plastic_dissipation() const { return plastic_dissipated_; }
   bool energy_equation() const { return energy_; }
   long long pair_evaluations() const { return pairs_; }
   // Contact with rigid surfaces ([[surface]]) and a structure's faces, or null when the scene
@@ -174,6 +177,11 @@ class SphSystem {
     const ParticleArrays& P = p_;
     return -P.mass[i] * (body_[0] * P.x[i] + body_[1] * P.y[i] + body_[2] * P.z[i]);
   }
+  double soil_elastic_energy(std::size_t i) const {
+    double s[6];
+    for (int a = 0; a < 6; ++a) s[a] = p_.material[GranularFlow::stress + a].values[i];
+    return granular_->law().elastic_energy(s) * p_.mass[i] / p_.rho[i];
+  }
   double stored_energy(std::size_t i) const { return p_.mass[i] * eos().stored_energy(p_.rho[i], p_.e[i]); }
   // Has the material a laminar viscous term (Eq. 21, or a Newtonian mu > 0)?
   bool viscous_material() const { return flow_->viscous(); }
@@ -211,6 +219,8 @@ class SphSystem {
   std::vector<std::size_t> released_;  // particles released so far, per inflow
   std::int64_t next_id_ = 0;
   double max_mu_ = 0.0;
+  const GranularFlow* granular_ = nullptr;  // the material, when it is a soil (sph/granular_flow.hpp)
+  double plastic_dissipated_ = 0.0;        // [J] so far, summed over the kicks
   std::unique_ptr<ParticleSurfaceContact> contact_;
   bool budget_ = false;
   double inflow_work_ = 0.0;

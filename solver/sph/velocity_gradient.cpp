@@ -34,7 +34,8 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
   const bool budget = terms.budget;
   if (tensor) work.lap_tensor.resize(6 * static_cast<std::size_t>(nf));
   double* lap_tensor = work.lap_tensor.data();
-  if (pair_rate) work.grad_v.resize(9 * static_cast<std::size_t>(nf));
+  const bool keep_gradient = pair_rate || terms.stress;  // a soil's stress follows it
+  if (keep_gradient) work.grad_v.resize(9 * static_cast<std::size_t>(nf));
   double* grad_v = work.grad_v.data();
   ViscousCoupling& coupling_ = work.coupling;
   if (implicit) coupling_.start.assign(static_cast<std::size_t>(nf) + 1, 0);
@@ -184,7 +185,7 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
     const double dd = g00 * g00 + g11 * g11 + g22 * g22 + 2.0 * (d01 * d01 + d02 * d02 + d12 * d12);
     P.shear_rate[i] = std::sqrt(2.0 * dd);
     P.mu[i] = material.viscosity(P.shear_rate[i], P.p[i]);
-    if (pair_rate) {
+    if (keep_gradient) {
       double* gv = grad_v + 9 * i;
       gv[0] = g00, gv[1] = g01, gv[2] = g02, gv[3] = g10, gv[4] = g11, gv[5] = g12, gv[6] = g20, gv[7] = g21, gv[8] = g22;
     }

@@ -27,6 +27,12 @@ void wall_reactions(const ParticleArrays& P, const NeighbourGrid& fluid_grid_,
   const double* lap_tensor = work.lap_tensor.data();
   const double* sound = work.sound.data();
   const double* prho2 = work.prho2.data();
+  // A soil's deviator (sph/granular_flow.hpp), the same pair term momentum.cpp gives the soil.
+  const bool stress = terms.stress;
+  const double* sterm = work.stress_term.data();
+  const double* art = work.artificial.data();
+  const bool artificial = stress && !work.artificial.empty();
+  const double art_n = terms.artificial_stress_exponent, inv_wdp = terms.w_dp > 0.0 ? 1.0 / terms.w_dp : 0.0;
   wall_force_.assign(3 * P.wall, 0.0);
   wall_group_.resize(P.wall);
 #pragma omp parallel for schedule(static)
@@ -44,6 +50,20 @@ void wall_reactions(const ParticleArrays& P, const NeighbourGrid& fluid_grid_,
       if (alpha > 0.0 && vdotr < 0.0) pij += -alpha * sound[j] * (h * vdotr / (r2 + eta2)) / (0.5 * (P.rho[j] + rhow));
       const double pf = -mw * pij * f * P.gradient_scale[j];
       double ax = pf * rx, ay = pf * ry, az = pf * rz;
+      if (stress) {
+        const double* tj = sterm + 6 * static_cast<long>(j);
+        const double* tw = sterm + 6 * w;
+        double t[6];
+        for (int a = 0; a < 6; ++a) t[a] = tj[a] + tw[a];
+        if (artificial) {
+          const double fn = std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n);
+          for (int a = 0; a < 6; ++a) t[a] += art[6 * static_cast<long>(j) + a] * fn;
+        }
+        const double c = mw * f * P.gradient_scale[j];
+        ax += (t[0] * rx + t[3] * ry + t[4] * rz) * c;
+        ay += (t[3] * rx + t[1] * ry + t[5] * rz) * c;
+        az += (t[4] * rx + t[5] * ry + t[2] * rz) * c;
+      }
       if (viscous) {
         const double weight =
             tensor ? quadratic_form(lap_tensor + 6 * static_cast<long>(j), rx, ry, rz) : P.laplacian_scale[j] * r2;

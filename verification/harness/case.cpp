@@ -15,6 +15,7 @@ CaseResult run_fdem_dam(const CaseContext&);
 CaseResult run_hydrostatic_wall(const CaseContext&);
 CaseResult run_moriguchi_flume(const CaseContext&);
 CaseResult run_g62_fan(const CaseContext&);
+CaseResult run_granular_closed_forms(const CaseContext&);
 
 const std::vector<CaseInfo>& all_cases() {
   static const std::vector<CaseInfo> cases = {
@@ -39,6 +40,8 @@ const std::vector<CaseInfo>& all_cases() {
        &run_moriguchi_flume, true},
       {"g62_fan", "the G62 debris flow without a dam on the stand-in terrain: the fan against the field's",
        &run_g62_fan, true},
+      {"granular_closed_forms", "the Drucker-Prager soil (Bui et al. 2008) against closed forms: K0 in an oedometer",
+       &run_granular_closed_forms, false},
   };
   return cases;
 }

@@ -1,0 +1,142 @@
+#include "sph/granular_flow.hpp"
+
+#include <cmath>
+
+#include "sph/kernel.hpp"
+
+namespace sphfdem {
+
+namespace {
+
+MaterialParams inviscid(MaterialParams m) {
+  // The shared passes see a fluid without a viscous term or a yield stress: the soil's shear
+  // resistance is its stress tensor's.
+  m.rheology = RheologyModel::newtonian;
+  m.dynamic_viscosity = 0.0;
+  m.friction_angle = 0.0;
+  return m;
+}
+
+DruckerPragerParams law_params(const MaterialParams& m) {
+  const double deg = std::acos(-1.0) / 180.0;
+  DruckerPragerParams p;
+  p.youngs_modulus = m.youngs_modulus;
+  p.poisson_ratio = m.poisson_ratio;
+  p.friction_angle = m.friction_angle * deg;
+  p.cohesion = m.cohesion;
+  p.dilatancy_angle = m.dilatancy_angle * deg;
+  p.match = m.cone_match == ConeMatch::outer_cone   ? MohrCoulombMatch::outer_cone
+            : m.cone_match == ConeMatch::inner_cone ? MohrCoulombMatch::inner_cone
+                                                    : MohrCoulombMatch::plane_strain;
+  return p;
+}
+
+}  // namespace
+
+GranularFlow::GranularFlow(const MaterialParams& m)
+    : passes_(inviscid(m)), law_(law_params(m)), epsilon_(m.artificial_stress), exponent_(m.artificial_stress_exponent) {}
+
+std::vector<MaterialFieldSpec> GranularFlow::state_fields() const {
+  constexpr unsigned s = field_snapshot, c = field_checkpoint, h = field_hash;
+  std::vector<MaterialFieldSpec> f;
+  for (const char* a : {"xx", "yy", "zz", "xy", "xz", "yz"}) f.push_back({std::string("stress_") + a, "Pa", s | c | h, 0.0});
+  for (const char* a : {"xx", "yy", "zz", "xy", "xz", "yz"}) f.push_back({std::string("stress_rate_") + a, "Pa/s", c, 0.0});
+  f.push_back({"plastic_dissipation", "J", s | c, 0.0});
+  return f;
+}
+
+double GranularFlow::stable_step(const FlowStepInputs&) const {
+  // The elastic waves are the CFL bound's (sound_speed is the P-wave speed); no other.
+  return INFINITY;
+}
+
+void GranularFlow::pressures(ParticleArrays& P) {
+  const long nf = static_cast<long>(P.fluid);
+  const double* sxx = P.material[stress + 0].values.data();
+  const double* syy = P.material[stress + 1].values.data();
+  const double* szz = P.material[stress + 2].values.data();
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) P.p[i] = -(sxx[i] + syy[i] + szz[i]) / 3.0;
+}
+
+void GranularFlow::stress_rates(ParticleArrays& P, RateWork& work) const {
+  const long nf = static_cast<long>(P.fluid), n = static_cast<long>(P.size());
+  work.stress_term.resize(6 * static_cast<std::size_t>(n));
+  work.artificial.assign(epsilon_ > 0.0 ? 6 * static_cast<std::size_t>(nf) : 0, 0.0);
+  const double* L = work.grad_v.data();
+  double* term = work.stress_term.data();
+  double* art = work.artificial.data();
+  const double* wall_dev = work.wall_deviator.data();
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) {
+    double sigma[6], rate[6];
+    for (int a = 0; a < 6; ++a) sigma[a] = P.material[stress + a].values[i];
+    law_.elastic_rate(sigma, L + 9 * i, rate);
+    for (int a = 0; a < 6; ++a) P.material[stress_rate + a].values[i] = rate[a];
+    const double mean = (sigma[0] + sigma[1] + sigma[2]) / 3.0, r2 = 1.0 / (P.rho[i] * P.rho[i]);
+    double* t = term + 6 * i;
+    for (int a = 0; a < 3; ++a) t[a] = (sigma[a] - mean) * r2;
+    for (int a = 3; a < 6; ++a) t[a] = sigma[a] * r2;
+    if (epsilon_ > 0.0) sphfdem::artificial_stress(sigma, P.rho[i], epsilon_, art + 6 * i);
+  }
+#pragma omp parallel for schedule(static)
+  for (long w = nf; w < n; ++w) {
+    const double r2 = 1.0 / (P.rho[w] * P.rho[w]);
+    for (int a = 0; a < 6; ++a) term[6 * w + a] = wall_dev[6 * (w - nf) + a] * r2;
+  }
+}
+
+std::size_t GranularFlow::advance_stress(ParticleArrays& P, double dt, double* dissipated) const {
+  const long nf = static_cast<long>(P.fluid);
+  double* work = P.material[plastic_work].values.data();
+  std::size_t yielded = 0;
+  double added = 0.0;
+  // Serial in particle order: the dissipation's sum must not depend on the thread count, and
+  // the return is cheap beside the pair passes.
+  for (long i = 0; i < nf; ++i) {
+    double sigma[6];
+    for (int a = 0; a < 6; ++a) sigma[a] = P.material[stress + a].values[i] + dt * P.material[stress_rate + a].values[i];
+    const StressUpdate u = law_.return_to_cone(sigma);
+    for (int a = 0; a < 6; ++a) P.material[stress + a].values[i] = sigma[a];
+    if (u.yielded || u.cracked) {
+      ++yielded;
+      const double joules = u.plastic_work * P.mass[i] / P.rho[i];
+      work[i] += joules;
+      added += joules;
+    }
+  }
+  if (dissipated) *dissipated += added;
+  return yielded;
+}
+
+template <class K>
+void extrapolate_wall_deviator(const ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel,
+                               RateWork& work) {
+  const long nf = static_cast<long>(P.fluid), n = static_cast<long>(P.size());
+  work.wall_deviator.assign(6 * static_cast<std::size_t>(n - nf), 0.0);
+  double* out = work.wall_deviator.data();
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+  const double* s[6];
+  for (int a = 0; a < 6; ++a) s[a] = P.material[GranularFlow::stress + a].values.data();
+#pragma omp parallel for schedule(static)
+  for (long w = nf; w < n; ++w) {
+    if (!fluid_grid.marked_near(x[w], y[w], z[w])) continue;
+    double sw = 0.0, sum[6] = {};
+    fluid_grid.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double, double, double, double r2) {
+      const double wgt = kernel.w(std::sqrt(r2));
+      sw += wgt;
+      const double mean = (s[0][j] + s[1][j] + s[2][j]) / 3.0;
+      for (int a = 0; a < 3; ++a) sum[a] += (s[a][j] - mean) * wgt;
+      for (int a = 3; a < 6; ++a) sum[a] += s[a][j] * wgt;
+    });
+    if (sw > 0.0)
+      for (int a = 0; a < 6; ++a) out[6 * (w - nf) + a] = sum[a] / sw;
+  }
+}
+
+template void extrapolate_wall_deviator(const ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&, RateWork&);
+template void extrapolate_wall_deviator(const ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&, RateWork&);
+
+}  // namespace sphfdem

@@ -1,0 +1,71 @@
+#pragma once
+// The granular material of issue 17 as a flow material: the Drucker-Prager soil of Bui et al.
+// 2008 (sph/drucker_prager.hpp) with its stress tensor as particle state, in the SPH operator:
+//  - the momentum equation takes the divergence of the full stress, Bui 2008 Eq. 25:
+//      dv_i/dt = sum_j m_j (sigma_i / rho_i^2 + sigma_j / rho_j^2 + Pi_ij I + (R_i + R_j) f_ij^n) grad_i W_ij,
+//    its isotropic part through the pressure term the fluid uses, with p = -tr(sigma) / 3 (not an
+//    EOS), the deviator s = sigma + p I as a tensor term (sph/momentum.cpp), R the artificial
+//    stress and f_ij = W(r_ij) / W(dp);
+//  - the stress advances with the rates of the velocity-gradient pass (corrected, Bonet & Lok):
+//    its elastic rate (Jaumann) goes into the particle field stress_rate_* at each evaluation of
+//    the rates, the kicks add it like the density's rate and return the stress to the cone;
+//  - walls (Adami et al. 2012 for the pressure, as the fluid's) take the Shepard mean of the
+//    nearby soil's deviator, so that a wall carries the soil's shear and normal stresses and not
+//    its pressure alone;
+//  - the signal speed is the P-wave speed sqrt((K + 4 G / 3) / rho0) (scene_reader.cpp derives
+//    sound_speed from E and nu), so the CFL step bounds the elastic waves.
+// The plastic work accumulates per particle (field plastic_work, J/m^3) and in the budget.
+#include <memory>
+#include <vector>
+
+#include "sph/drucker_prager.hpp"
+#include "sph/flow_material.hpp"
+#include "sph/neighbour_grid.hpp"
+#include "sph/rate_terms.hpp"
+#include "sph/viscoplastic_flow.hpp"
+
+namespace sphfdem {
+
+class GranularFlow final : public FlowMaterial {
+ public:
+  explicit GranularFlow(const MaterialParams& m);
+  FlowModel model() const override { return FlowModel::granular; }
+  const FluidEos& eos() const override { return passes_.eos(); }
+  bool viscous() const override { return false; }
+  std::vector<MaterialFieldSpec> state_fields() const override;
+  double stable_step(const FlowStepInputs&) const override;
+
+  // The inviscid material the shared neighbour passes are compiled for (no viscous term).
+  const ViscoplasticFlow& passes() const { return passes_; }
+  const DruckerPrager& law() const { return law_; }
+  double artificial_stress() const { return epsilon_; }
+  double artificial_stress_exponent() const { return exponent_; }
+
+  // The material fields, in P.material's order (declare_state adds them first).
+  static constexpr std::size_t stress = 0;        // 6: sigma xx, yy, zz, xy, xz, yz [Pa]
+  static constexpr std::size_t stress_rate = 6;   // 6: its elastic rate at the last rates [Pa/s]
+  static constexpr std::size_t plastic_work = 12; // accumulated dissipation [J/m^3]
+
+  // p = -tr(sigma) / 3 of the fluid.
+  static void pressures(ParticleArrays& P);
+  // After the velocity-gradient pass (grad_v in work): every fluid particle's elastic stress
+  // rate, and the momentum pass's per-particle terms: s / rho^2 for fluid and walls
+  // (work.stress_term, 6 each) and the artificial stress (work.artificial, 6 per fluid particle).
+  void stress_rates(ParticleArrays& P, RateWork& work) const;
+  // The kicks' part: sigma += dt rate, then the return; adds the step's plastic work [J] to
+  // *dissipated (per particle volume m / rho). Returns how many particles yielded.
+  std::size_t advance_stress(ParticleArrays& P, double dt, double* dissipated) const;
+
+ private:
+  ViscoplasticFlow passes_;
+  DruckerPrager law_;
+  double epsilon_, exponent_;
+};
+
+// The walls' deviator: the Shepard mean of the fluid's within a support (zero where none is),
+// into work.wall_deviator (6 per wall).
+template <class K>
+void extrapolate_wall_deviator(const ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel,
+                               RateWork& work);
+
+}  // namespace sphfdem
