@@ -10,6 +10,7 @@ target_link_libraries(sphfdem_cgal PRIVATE CGAL::CGAL Eigen3::Eigen GSL::gsl)
 add_library(sphfdem_solver
   core/error.cpp
   core/state_hash.cpp
+  core/state_archive.cpp
   core/fixed_order_sum.cpp
   core/random.cpp
   core/threads.cpp
@@ -53,10 +54,12 @@ add_library(sphfdem_solver
   io/atomic_file.cpp
   io/csv_series.cpp
   io/hdf5_snapshot.cpp
+  io/checkpoint.cpp
   io/json_file.cpp
   io/dem_raster.cpp
   model/model.cpp
   model/run_loop.cpp
+  model/checkpointing.cpp
   model/sph_setup.cpp
   model/coupled_stepper.cpp
   model/series_observers.cpp

@@ -14,6 +14,7 @@ add_executable(sphfdem_unit_tests
   test_geometry.cpp
   test_coupling.cpp
   test_terrain.cpp
+  test_checkpoint.cpp
 )
 target_compile_options(sphfdem_unit_tests PRIVATE ${SPHFDEM_WARNINGS})
 target_compile_definitions(sphfdem_unit_tests PRIVATE SPHFDEM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -107,7 +108,7 @@ add_test(NAME cli_run_example
           "-DCLEAN=${CLI_OUT}/example" -P ${CLI_SCRIPT})
 add_test(NAME cli_schema
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};schema" -DEXIT=0
-          "-DCONTAINS=[run];end_time;youngs_modulus;Pa;kg/m^3;(required)" -P ${CLI_SCRIPT})
+          "-DCONTAINS=[run];end_time;youngs_modulus;Pa;kg/m^3;(required);checkpoint_interval;checkpoint_wall_interval" -P ${CLI_SCRIPT})
 add_test(NAME cli_version
   COMMAND ${CMAKE_COMMAND} "-DCOMMAND=${SPHFDEM_BIN};--version" -DEXIT=0
           "-DCONTAINS=git revision;compiler;build type;flags" -P ${CLI_SCRIPT})
@@ -140,6 +141,37 @@ add_test(NAME determinism_threads_cli
           -DSCENE=${CMAKE_CURRENT_SOURCE_DIR}/data/determinism_bar.toml
           -DOUT=${CLI_OUT}/determinism -P ${CMAKE_CURRENT_SOURCE_DIR}/cli/same_hash.cmake)
 set_tests_properties(determinism_threads_cli PROPERTIES LABELS "unit;regression" RUN_SERIAL TRUE)
+
+# --- unit: checkpoints and bit-identical restarts after SIGKILL (issue 14) ----------------------
+# Each scene runs to its end (state hash A), again with checkpoints (A again), a third time
+# killed after its first checkpoint and restarted: A again, and series.csv and the snapshot
+# indices byte for byte the uninterrupted run's (tests/cli/restart_kill.py says how).
+find_program(SPHFDEM_PYTHON3 python3 REQUIRED)
+# The bar of the README's quick start is a system without history, too short to kill: there
+# the test checks only that checkpoints change nothing.
+foreach(spec IN ITEMS "inflow;0.06;--refusals" "structure;0.02;" "coupled;0.03;")
+  list(GET spec 0 scene)
+  list(GET spec 1 interval)
+  list(GET spec 2 extra)
+  foreach(threads IN ITEMS 1 2)
+    add_test(NAME restart_kill_${scene}_${threads}threads
+      COMMAND ${SPHFDEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/restart_kill.py ${SPHFDEM_BIN}
+              ${CMAKE_CURRENT_SOURCE_DIR}/data/restart/${scene}.toml ${CLI_OUT}/restart_${scene}_${threads} ${threads}
+              ${interval} ${extra})
+    # The two-thread runs alone, as the determinism tests: two threaded processes on two cores
+    # time-slice each other's parallel regions and crawl.
+    set_tests_properties(restart_kill_${scene}_${threads}threads PROPERTIES LABELS unit TIMEOUT 600
+                         ENVIRONMENT "OMP_WAIT_POLICY=PASSIVE")
+    if(threads EQUAL 2)
+      set_tests_properties(restart_kill_${scene}_${threads}threads PROPERTIES RUN_SERIAL TRUE)
+    endif()
+  endforeach()
+endforeach()
+
+add_test(NAME restart_checkpoints_change_nothing_bar
+  COMMAND ${SPHFDEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/restart_kill.py ${SPHFDEM_BIN}
+          ${CMAKE_SOURCE_DIR}/examples/bar_wave.toml ${CLI_OUT}/restart_bar 1 2e-4 --no-kill)
+set_tests_properties(restart_checkpoints_change_nothing_bar PROPERTIES LABELS unit)
 
 # --- verification: one ctest per case, failing when its gate or its regression fails -------
 # --- regression: its series against the blessed reference in reference_data/<case>/ --------

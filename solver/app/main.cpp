@@ -69,7 +69,7 @@ struct CliOptions {
   std::filesystem::path root = SPHFDEM_SOURCE_DIR;
   std::filesystem::path reports_dir;
   CLI::App* run = nullptr;
-  std::filesystem::path scene_file, out_dir;
+  std::filesystem::path scene_file, out_dir, restart_dir;
   int threads = -1;
   bool quiet = false;
   std::vector<std::string> overrides;
@@ -109,6 +109,10 @@ void declare_options(CLI::App& app, CliOptions& o) {
   o.run->add_option("--threads", o.threads, "OpenMP threads (default: the scene's [run] threads; 0 = all cores)")
       ->check(CLI::NonNegativeNumber);
   o.run->add_flag("--quiet", o.quiet, "no option listing and no progress");
+  o.run->add_option("--restart", o.restart_dir,
+                    "continue the run of this output folder (or of its checkpoints/ folder) from its newest complete "
+                    "checkpoint, writing on into that folder; the scene must be the one that wrote it ([run] threads "
+                    "and the checkpoint keys may differ)");
   o.run->add_option("--set", o.overrides,
                   "override a scene key before validation, section.key=TOML value (repeatable), e.g. "
                   "--set sph.dp=0.01 --set fluid_box.0.max=[1,1,0.5]");
@@ -178,6 +182,18 @@ int execute(const CLI::App& app, CliOptions& o) {
     options.out_dir = o.out_dir.empty() ? std::filesystem::path("output") / scene.run.name : o.out_dir;
     SPHFDEM_REQUIRE(input, !std::filesystem::exists(options.out_dir) || std::filesystem::is_directory(options.out_dir),
                     options.out_dir.string() << ": exists and is not a folder");
+    if (!o.restart_dir.empty()) {
+      // A restart writes on into the run's own folder (model/checkpointing.hpp); another --out
+      // would split one run's outputs over two folders.
+      const std::filesystem::path run_dir =
+          o.restart_dir.filename() == "checkpoints" ? o.restart_dir.parent_path() : o.restart_dir;
+      SPHFDEM_REQUIRE(input, o.out_dir.empty() || std::filesystem::weakly_canonical(o.out_dir) ==
+                                                      std::filesystem::weakly_canonical(run_dir),
+                      "--out " << o.out_dir.string() << " with --restart " << o.restart_dir.string()
+                               << ": a restart continues in the run's own folder; leave --out out or give "
+                               << run_dir.string());
+      options.restart = o.restart_dir;
+    }
     options.threads = o.threads;
     options.quiet = o.quiet;
     const RunSummary s = run_scene(scene, options);

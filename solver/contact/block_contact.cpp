@@ -135,6 +135,32 @@ void BlockContact::reset() {
   max_gap_ = 0.0;
 }
 
+void BlockContact::save_state(StateArchive& a, const std::string& prefix) const {
+  a.put_raw(prefix + "records", records_);
+  a.put_raw(prefix + "history", history_);
+  a.put_raw(prefix + "trial", trial_);
+  a.put_integer(prefix + "pending", pending_ ? 1 : 0);
+  a.put_integer(prefix + "active", active_);
+  a.put_integer(prefix + "released", released_);
+  a.put_real(prefix + "max_gap", max_gap_);
+}
+
+void BlockContact::restore_state(const StateArchive& a, const std::string& prefix) {
+  a.raw_into(prefix + "records", records_);
+  a.raw_into(prefix + "history", history_);
+  a.raw_into(prefix + "trial", trial_);
+  SPHFDEM_REQUIRE(input, records_.size() == slaves_.size() && history_.size() == slaves_.size() &&
+                             trial_.size() == slaves_.size(),
+                  a.source << ": block contact of " << history_.size() << " slave nodes; this structure has "
+                           << slaves_.size());
+  pending_ = a.integer(prefix + "pending") != 0;
+  active_ = a.integer(prefix + "active");
+  SPHFDEM_REQUIRE(input, a.integer(prefix + "released") == released_,
+                  a.source << ": " << a.integer(prefix + "released") << " released interfaces in the block contact, "
+                           << released_ << " removed in the structure");
+  max_gap_ = a.real(prefix + "max_gap");
+}
+
 void BlockContact::commit_history() {
   if (pending_) history_.swap(trial_);
   pending_ = false;

@@ -22,6 +22,8 @@
 #include <array>
 #include <vector>
 
+#include "core/state_archive.hpp"
+#include "core/state_archive.hpp"
 #include "core/types.hpp"
 #include "geometry/block_mesh.hpp"
 #include "geometry/box_bins.hpp"
@@ -67,6 +69,11 @@ class BlockContact {
   // omega_max^2 for the stable step.
   double max_stiffness_over_mass(const std::vector<double>& node_mass) const;
   void reset();
+  // Checkpoints: this step's records and the friction history (committed and trial). The
+  // faces and bonds freed by failed interfaces are not saved: the owner replays
+  // release_interface for every removed interface (it commutes), then calls restore_state.
+  void save_state(StateArchive& archive, const std::string& prefix) const;
+  void restore_state(const StateArchive& archive, const std::string& prefix);
 
  private:
   struct Face {

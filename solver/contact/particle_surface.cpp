@@ -245,6 +245,30 @@ void ParticleSurfaceContact::friction(std::size_t n, double dt, const double* ma
   }
 }
 
+void ParticleSurfaceContact::save_state(StateArchive& a, const std::string& prefix) const {
+  a.put_raw(prefix + "records", records_);
+  a.put_real(prefix + "frictional_work", frictional_work_);
+  a.put_raw(prefix + "friction_impulse", friction_impulse_);
+  a.put_real(prefix + "friction_time", friction_time_);
+  a.put_real(prefix + "active_penalty_factor", active_penalty_factor_);
+  a.put_raw(prefix + "faces", faces_);
+  a.put(prefix + "node_velocity", std::span<const double>(node_velocity_));
+  a.put(prefix + "node_stiffness", std::span<const double>(node_stiffness_));
+}
+
+void ParticleSurfaceContact::restore_state(const StateArchive& a, const std::string& prefix) {
+  a.raw_into(prefix + "records", records_);
+  frictional_work_ = a.real(prefix + "frictional_work");
+  a.raw_into(prefix + "friction_impulse", friction_impulse_);
+  friction_time_ = a.real(prefix + "friction_time");
+  active_penalty_factor_ = a.real(prefix + "active_penalty_factor");
+  std::vector<std::array<int, 3>> faces;
+  a.raw_into(prefix + "faces", faces);
+  if (deformable_ >= 0) set_deformable_faces(std::move(faces));
+  a.doubles_into(prefix + "node_velocity", node_velocity_);
+  a.doubles_into(prefix + "node_stiffness", node_stiffness_);
+}
+
 void ParticleSurfaceContact::begin_step() {
   friction_impulse_.assign(surfaces_.size(), Vec3::Zero());
   friction_time_ = 0.0;

@@ -24,6 +24,7 @@
 #include <string>
 #include <vector>
 
+#include "core/state_archive.hpp"
 #include "core/types.hpp"
 #include "geometry/box_bins.hpp"
 #include "geometry/height_field.hpp"
@@ -79,6 +80,13 @@ class ParticleSurfaceContact {
   void permute(const std::vector<std::uint32_t>& order, std::size_t fluid);
   // Follows the removal of the fluid particles i with gone[i] != 0 (one flag per fluid particle).
   void remove_particles(const std::vector<char>& gone);
+
+  // Checkpoints: the particles' contact records (the next kick's friction and the structure's
+  // reactions read them), the friction tallies, the deformable surface's faces and node
+  // velocities. The deformable triangles themselves are rebuilt by the owner's
+  // update_deformable after restore_state, from the node positions it restores.
+  void save_state(StateArchive& archive, const std::string& prefix) const;
+  void restore_state(const StateArchive& archive, const std::string& prefix);
 
   std::size_t surfaces() const { return surfaces_.size(); }
   const ContactSurface& surface(std::size_t s) const { return surfaces_[s]; }

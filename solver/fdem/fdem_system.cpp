@@ -131,6 +131,51 @@ void FdemSystem::reset_history() {
   }
 }
 
+void FdemSystem::save_state(StateArchive& a, const std::string& prefix) const {
+  a.put_raw(prefix + "cohesive", state_);
+  a.put_raw(prefix + "cohesive_trial", state_trial_);
+  a.put(prefix + "prev_normal", std::span<const double>(prev_normal_));
+  a.put(prefix + "prev_shear_sq", std::span<const double>(prev_shear_sq_));
+  a.put(prefix + "normal_trial", std::span<const double>(normal_trial_));
+  a.put(prefix + "shear_sq_trial", std::span<const double>(shear_sq_trial_));
+  a.put_raw(prefix + "removed", removed_);
+  a.put_raw(prefix + "failed_trial", failed_trial_);
+  a.put(prefix + "x", std::span<const double>(x_));
+  a.put(prefix + "x_prev", std::span<const double>(x_prev_));
+  a.put_integer(prefix + "trial", trial_ ? 1 : 0);
+  a.put_text(prefix + "health", health_);
+  if (contact_) contact_->save_state(a, prefix + "contact.");
+}
+
+void FdemSystem::restore_state(const StateArchive& a, const std::string& prefix) {
+  const std::size_t nc = mesh_.interfaces.size();
+  a.raw_into(prefix + "cohesive", state_);
+  a.raw_into(prefix + "cohesive_trial", state_trial_);
+  a.raw_into(prefix + "removed", removed_);
+  a.raw_into(prefix + "failed_trial", failed_trial_);
+  SPHFDEM_REQUIRE(input, state_.size() == 3 * nc && state_trial_.size() == 3 * nc && removed_.size() == nc &&
+                             failed_trial_.size() == nc,
+                  a.source << ": a structure of " << removed_.size() << " interface elements; this scene builds " << nc);
+  a.doubles_into(prefix + "prev_normal", prev_normal_);
+  a.doubles_into(prefix + "prev_shear_sq", prev_shear_sq_);
+  a.doubles_into(prefix + "normal_trial", normal_trial_);
+  a.doubles_into(prefix + "shear_sq_trial", shear_sq_trial_);
+  a.doubles_into(prefix + "x", x_, true);
+  a.doubles_into(prefix + "x_prev", x_prev_, true);
+  trial_ = a.integer(prefix + "trial") != 0;
+  health_ = a.text(prefix + "health");
+  SPHFDEM_REQUIRE(input, (contact_ != nullptr) == a.has(prefix + "contact.history"),
+                  a.source << ": the checkpoint's structure " << (contact_ ? "has no" : "has") << " block contact");
+  if (contact_) {
+    // A fresh contact with the failed interfaces' faces and bonds released (release_interface
+    // commutes, so their order does not matter), then its friction history.
+    contact_ = std::make_unique<BlockContact>(mesh_, contact_->params());
+    for (std::size_t e = 0; e < nc; ++e)
+      if (removed_[e]) contact_->release_interface(e);
+    contact_->restore_state(a, prefix + "contact.");
+  }
+}
+
 std::string FdemSystem::dof_name(std::size_t dof) const {
   const std::size_t n = dof / 3;
   static const char axis[] = {'x', 'y', 'z'};

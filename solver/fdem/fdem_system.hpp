@@ -84,6 +84,11 @@ class FdemSystem final : public MechanicalSystem {
   DamageStatistics damage_statistics() const;
   // Forgets all cohesive history (for checks that restart a run on the same system).
   void reset_history() override;
+  // The committed and trial cohesive histories of every integration point, the removed
+  // interfaces, the node positions of the last commit (the contact's slip increments), the
+  // block contact's history and the health message.
+  void save_state(StateArchive& archive, const std::string& prefix) const override;
+  void restore_state(const StateArchive& archive, const std::string& prefix) override;
   // Element SDEG (mean over its points) and MMIXDME (Eq. 33 over its points' energies).
   double element_damage(std::size_t e) const;
   double element_mode_mix(std::size_t e) const;

@@ -18,6 +18,15 @@ void write_row(std::ostream& out, const std::vector<double>& values) {
   }
   out << '\n';
 }
+// FNV-1a 64 continued over more bytes (the series' mark; core/state_hash.hpp's hash).
+std::uint64_t fnv1a(std::uint64_t h, const std::string& bytes) {
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ULL;
+  }
+  return h;
+}
+constexpr std::uint64_t fnv_basis = 0xcbf29ce484222325ULL;
 void write_header(std::ostream& out, const std::vector<std::string>& columns) {
   // Columns are not quoted: a comma in a name would shift every column after it when read back.
   for (const auto& c : columns)
@@ -29,9 +38,63 @@ void write_header(std::ostream& out, const std::vector<std::string>& columns) {
 }  // namespace
 
 CsvSeriesWriter::CsvSeriesWriter(const std::filesystem::path& final_path, std::vector<std::string> columns)
-    : path_(final_path), columns_(columns.size()), out_(partial_path(final_path), std::ios::trunc) {
+    : path_(final_path), columns_(columns.size()), out_(partial_path(final_path), std::ios::binary | std::ios::trunc) {
   SPHFDEM_REQUIRE(internal, out_.good(), "cannot write " << partial_path(final_path));
-  write_header(out_, columns);
+  written_.hash = fnv_basis;
+  std::ostringstream header;
+  write_header(header, columns);
+  write(header.str());
+}
+
+CsvSeriesWriter::CsvSeriesWriter(const std::filesystem::path& final_path, std::vector<std::string> columns,
+                                 const std::optional<CsvSeriesMark>& mark)
+    : path_(final_path), columns_(columns.size()) {
+  if (!mark) {
+    out_.open(partial_path(final_path), std::ios::binary | std::ios::trunc);
+    SPHFDEM_REQUIRE(internal, out_.good(), "cannot write " << partial_path(final_path));
+    written_.hash = fnv_basis;
+    std::ostringstream header;
+    write_header(header, columns);
+    write(header.str());
+    return;
+  }
+  const CsvSeriesMark& resume = *mark;
+  // 1. The series so far, checked against the mark, before anything is written.
+  const std::filesystem::path part = partial_path(final_path);
+  const std::filesystem::path source = std::filesystem::exists(part) ? part : final_path;
+  std::ifstream in(source, std::ios::binary);
+  SPHFDEM_REQUIRE(input, in.good(), source.string() << ": the series to continue is missing (the checkpoint has "
+                                                    << resume.bytes << " bytes of it)");
+  std::string kept(static_cast<std::size_t>(resume.bytes), '\0');
+  in.read(kept.data(), static_cast<std::streamsize>(kept.size()));
+  SPHFDEM_REQUIRE(input, static_cast<std::uint64_t>(in.gcount()) == resume.bytes,
+                  source.string() << ": " << in.gcount() << " bytes; the checkpoint continues it after "
+                                  << resume.bytes << " bytes");
+  SPHFDEM_REQUIRE(input, fnv1a(fnv_basis, kept) == resume.hash,
+                  source.string() << ": its first " << resume.bytes
+                                  << " bytes are not the series the checkpoint was written with (another run's output?)");
+  std::ostringstream header;
+  write_header(header, columns);
+  SPHFDEM_REQUIRE(input, kept.rfind(header.str(), 0) == 0,
+                  source.string() << ": its columns are not this scene's");
+  in.close();
+  // 2. The partial file from those bytes on: the rows after the checkpoint come again.
+  out_.open(part, std::ios::binary | std::ios::trunc);
+  SPHFDEM_REQUIRE(internal, out_.good(), "cannot write " << part);
+  written_.hash = fnv_basis;
+  write(kept);
+}
+
+void CsvSeriesWriter::write(const std::string& text) {
+  out_.write(text.data(), static_cast<std::streamsize>(text.size()));
+  written_.bytes += text.size();
+  written_.hash = fnv1a(written_.hash, text);
+}
+
+CsvSeriesMark CsvSeriesWriter::mark() {
+  out_.flush();
+  SPHFDEM_REQUIRE(internal, out_.good(), "write failed for " << partial_path(path_));
+  return written_;
 }
 
 CsvSeriesWriter::~CsvSeriesWriter() {
@@ -42,7 +105,9 @@ CsvSeriesWriter::~CsvSeriesWriter() {
 void CsvSeriesWriter::row(const std::vector<double>& values) {
   SPHFDEM_VERIFY(values.size() == columns_, "CSV row has " << values.size() << " values for " << columns_
                                                             << " columns");
-  write_row(out_, values);
+  std::ostringstream row;
+  write_row(row, values);
+  write(row.str());
 }
 
 void CsvSeriesWriter::commit() {

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "core/error.hpp"
 #include "io/atomic_file.hpp"
 
@@ -129,6 +131,34 @@ void SnapshotWriter::write(long step, double time, const MeshFields& mesh) {
   for (const auto& f : mesh.node_vectors) e.node_vectors.push_back(f.first);
   for (const auto& f : mesh.element_fields) e.cell_fields.push_back(f.first);
   entries_.push_back(std::move(e));
+  write_xdmf();
+}
+
+std::string SnapshotWriter::entries_text() const {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& e : entries_)
+    j.push_back({{"file", e.file}, {"step", e.step}, {"time", e.time}, {"nodes", e.nodes}, {"cells", e.cells},
+                 {"topology", e.topology}, {"nodes_per_cell", e.nodes_per_cell}, {"node_fields", e.node_fields},
+                 {"node_vectors", e.node_vectors}, {"cell_fields", e.cell_fields}});
+  return j.dump();  // nlohmann writes doubles in round-trip precision
+}
+
+void SnapshotWriter::resume(const std::string& text) {
+  entries_.clear();
+  for (const auto& j : nlohmann::json::parse(text)) {
+    SnapshotEntry e;
+    e.file = j.at("file").get<std::string>();
+    e.step = j.at("step").get<long>();
+    e.time = j.at("time").get<double>();
+    e.nodes = j.at("nodes").get<long>();
+    e.cells = j.at("cells").get<long>();
+    e.topology = j.at("topology").get<std::string>();
+    e.nodes_per_cell = j.at("nodes_per_cell").get<int>();
+    e.node_fields = j.at("node_fields").get<std::vector<std::string>>();
+    e.node_vectors = j.at("node_vectors").get<std::vector<std::string>>();
+    e.cell_fields = j.at("cell_fields").get<std::vector<std::string>>();
+    entries_.push_back(std::move(e));
+  }
   write_xdmf();
 }
 

@@ -34,6 +34,11 @@ class SnapshotWriter {
   // Writes one snapshot through a partial file, then rewrites the XDMF index.
   void write(long step, double time, const MeshFields& mesh);
   const std::vector<SnapshotEntry>& entries() const { return entries_; }
+  // The index as text, for a checkpoint; resume() takes it back after a restart and rewrites
+  // the XDMF index from it, so snapshots a killed run wrote after its checkpoint drop out of
+  // the index (their files are written again, under the same names, as the run continues).
+  std::string entries_text() const;
+  void resume(const std::string& entries_text);
   std::filesystem::path xdmf_path() const { return folder_ / "snapshots.xdmf"; }
 
  private:

@@ -118,6 +118,40 @@ std::string CoupledStepper::step(double t, double dt, double t_next) {
   return sph.implicit_viscosity() ? sph.implicit_viscous_step(dt, t_next) : "";
 }
 
+void CoupledStepper::save_state(StateArchive& a) const {
+  sph_.save_state(a, "sph.");
+  if (!structure_) return;
+  for (const auto& [name, v] : {std::pair<const char*, const std::vector<double>*>{"u", &su_}, {"v", &sv_}, {"a", &sa_},
+                                {"f", &sf_}, {"x", &sx_}, {"ext", &ext_}, {"v_end", &sv_end_},
+                                {"carried_state", &carried_state_}, {"carried_force", &carried_force_}})
+    a.put(std::string("coupled.") + name, std::span<const double>(*v));
+  a.put_real("coupled.structure_step", structure_step_);
+  a.put_real("coupled.node_contact_step", node_contact_step_);
+  a.put_integer("coupled.substeps", substeps_);
+  structure_->save_state(a, "structure.");
+}
+
+void CoupledStepper::restore_state(const StateArchive& a) {
+  sph_.restore_state(a, "sph.");
+  SPHFDEM_REQUIRE(input, (structure_ != nullptr) == a.has("coupled.u"),
+                  a.source << ": the checkpoint " << (structure_ ? "has no" : "has a") << " structure; this scene "
+                           << (structure_ ? "has one" : "has none"));
+  if (!structure_) return;
+  for (const auto& [name, v] : {std::pair<const char*, std::vector<double>*>{"u", &su_}, {"v", &sv_}, {"a", &sa_},
+                                {"f", &sf_}, {"x", &sx_}, {"ext", &ext_}, {"v_end", &sv_end_}})
+    a.doubles_into(std::string("coupled.") + name, *v);
+  a.doubles_into("coupled.carried_state", carried_state_, true);
+  a.doubles_into("coupled.carried_force", carried_force_, true);
+  structure_step_ = a.real("coupled.structure_step");
+  node_contact_step_ = a.real("coupled.node_contact_step");
+  substeps_ = static_cast<int>(a.integer("coupled.substeps"));
+  structure_->restore_state(a, "structure.");
+  // The faces where the step left them: its update_deformable ran with the positions and the
+  // predicted velocities restored above, on the free faces the contact restored. The carried
+  // walls' positions are in the particles already.
+  sph_.surface_contact()->update_deformable(sx_.data(), sv_end_.data());
+}
+
 std::string CoupledStepper::structure_health() const {
   if (!structure_) return {};
   std::string what = structure_->health();

@@ -55,6 +55,13 @@ class CoupledStepper {
   int substeps() const { return substeps_; }
   const std::vector<double>& structure_displacement() const { return su_; }
   const std::vector<double>& structure_velocity() const { return sv_; }
+  // Checkpoints, between steps: the flow's state (SphSystem::save_state) and the blocks' nodes
+  // (displacement, velocity, acceleration, force, the last reactions and the predicted face
+  // velocity), the contact's share of the step and the last substep count, and the structure's
+  // history. restore_state then moves the faces and the carried walls to the nodes, as the
+  // step that was checkpointed left them.
+  void save_state(StateArchive& archive) const;
+  void restore_state(const StateArchive& archive);
   // Kinetic, strain and gravity energy of the blocks, and their fracture energy [J].
   std::array<double, 4> structure_energies() const;
 

@@ -1,5 +1,6 @@
 #include "model/model.hpp"
 
+#include "model/checkpointing.hpp"
 #include "model/run_loop.hpp"
 #include "model/sph_run.hpp"
 
@@ -241,11 +242,11 @@ namespace {
 // good state kept for an unstable run.
 class StructureStepper final : public SceneStepper {
  public:
-  StructureStepper(const Scene& scene, const Model& model, const RunOptions& options)
+  StructureStepper(const Scene& scene, const Model& model, const RunOptions& options, const StateArchive* resume)
       : scene_(scene),
         model_(model),
         system_(*model.system),
-        series_(options.out_dir / "series.csv", series_columns(system_)),
+        series_(options.out_dir / "series.csv", series_columns(system_), series_mark(resume)),
         integrator_(system_, model.u0, model.v0, model.dt),
         probe_(system_.probe_dof()),
         out_dir_(options.out_dir) {
@@ -301,6 +302,26 @@ class StructureStepper final : public SceneStepper {
   void snapshot(long step, double t) override {
     write_snapshot(step, t, integrator_.displacement(), integrator_.velocity());
   }
+  // The integrator, the system's history, the last good state (kept for a failure in the next
+  // step), where the series and the snapshot indices stand.
+  void save_state(StateArchive& a) override {
+    integrator_.save_state(a, "integrator.");
+    system_.save_state(a, "system.");
+    a.put_integer("last_good.step", last_good_.step);
+    a.put("last_good.u", std::span<const double>(last_good_.u));
+    a.put("last_good.v_half", std::span<const double>(last_good_.v_half));
+    a.put("last_good.a", std::span<const double>(last_good_.a));
+    save_outputs(a);
+  }
+  void restore_state(const StateArchive& a) override {
+    integrator_.restore_state(a, "integrator.");
+    system_.restore_state(a, "system.");
+    last_good_.step = static_cast<long>(a.integer("last_good.step"));
+    last_good_.u = a.doubles("last_good.u");
+    last_good_.v_half = a.doubles("last_good.v_half");
+    last_good_.a = a.doubles("last_good.a");
+    restore_outputs(a);
+  }
   void commit_series() { series_.commit(); }
   bool writes_snapshots() const { return snapshots_ != nullptr; }
   // The state the run ends with (the last good one if it failed), its step count included.
@@ -325,6 +346,25 @@ class StructureStepper final : public SceneStepper {
       writer->write(step, t, mesh);
     }
   }
+  void save_outputs(StateArchive& a) {
+    save_series_mark(a, series_.mark());
+    std::map<std::string, const SnapshotWriter*> writers;
+    if (snapshots_) writers["snapshots"] = snapshots_.get();
+    for (const auto& [name, w] : extra_snapshots_) writers[name] = w.get();
+    save_snapshot_indices(a, writers);
+  }
+  void restore_outputs(const StateArchive& a) {
+    for (const auto& [name, text] : snapshot_indices(a)) {
+      if (name == "snapshots") {
+        SPHFDEM_REQUIRE(input, snapshots_ != nullptr, a.source << ": the checkpoint has snapshots; this scene writes none");
+        snapshots_->resume(text);
+        continue;
+      }
+      auto& writer = extra_snapshots_[name];
+      if (!writer) writer = std::make_unique<SnapshotWriter>(out_dir_ / name);
+      writer->resume(text);
+    }
+  }
   const Scene& scene_;
   const Model& model_;
   MechanicalSystem& system_;
@@ -340,9 +380,17 @@ class StructureStepper final : public SceneStepper {
 
 }  // namespace
 
-RunSummary run_scene(const Scene& scene, const RunOptions& options) {
-  if (scene.sph) return run_sph_scene(scene, options);
+RunSummary run_scene(const Scene& scene, const RunOptions& run_options) {
+  if (scene.sph) return run_sph_scene(scene, run_options);
   const auto t_start = std::chrono::steady_clock::now();
+  // 0. A restart: its checkpoint, checked against the scene and the program before anything
+  // is built; the run goes on in its own folder.
+  RunOptions options = run_options;
+  std::optional<RestartPoint> restart;
+  if (!options.restart.empty()) {
+    restart = find_restart(scene, options.restart);
+    options.out_dir = restart->out_dir;
+  }
   // 1. Build the model: every input error surfaces here, before anything is written.
   Model model = build_model(scene);
   if (options.dt_override > 0.0) {
@@ -360,14 +408,21 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
                  model.kind.c_str(), model.system->dof_count(), model.stable_step, model.dt, model.steps,
                  threads.count());
   }
+  if (restart && options.log != nullptr) print_restart(*restart, options.log);
 
   // 3. Outputs, and 4. the time loop (model/run_loop.hpp).
   std::filesystem::create_directories(options.out_dir);
-  StructureStepper stepper(scene, model, options);
+  const StateArchive* resume = restart ? &restart->checkpoint.state : nullptr;
+  StructureStepper stepper(scene, model, options, resume);
   Progress progress(scene.run.end_time, options.log, options.quiet);
-  const LoopResult loop = run_loop(stepper, {scene.run.end_time, scene.run.max_steps, scene.output.series_interval,
-                                             scene.output.snapshot_interval},
-                                   progress);
+  LoopParams loop_params;
+  loop_params.end_time = scene.run.end_time;
+  loop_params.max_steps = scene.run.max_steps;
+  loop_params.series_interval = scene.output.series_interval;
+  loop_params.snapshot_interval = scene.output.snapshot_interval;
+  loop_params.checkpoints = checkpoint_policy(scene, options.out_dir);
+  loop_params.resume = resume;
+  const LoopResult loop = run_loop(stepper, loop_params, progress);
   stepper.commit_series();
 
   // 5. The record of the run. The hash covers the final (or last good) state exactly.
@@ -395,6 +450,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& options) {
                   static_cast<double>(loop.steps) / loop.stepping_s
             : 0.0;
   }
+  add_checkpoint_record(restart ? &*restart : nullptr, loop, fields);
   finish_run(scene, model.kind, stepper.writes_snapshots(), loop.stepping_s, fields, options, summary);
   return summary;
 }

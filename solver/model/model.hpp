@@ -39,6 +39,10 @@ struct RunOptions {
   bool quiet = false;             // no option listing and no progress
   std::FILE* log = stderr;
   double dt_override = 0.0;       // > 0: take this step regardless of the scene (checks only)
+  // Non-empty: continue the run of this folder (its output folder, or its checkpoints/) from
+  // its newest complete checkpoint, writing on into that run's output folder, which then
+  // replaces out_dir (model/checkpointing.hpp).
+  std::filesystem::path restart{};
 };
 
 struct RunSummary {

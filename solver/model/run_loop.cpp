@@ -19,6 +19,10 @@ class CompensatedTime {
   }
   void set(double t) { sum_ = t, comp_ = 0.0; }
   double value() const { return sum_ + comp_; }
+  // Both parts, for checkpoints: the value alone would lose the compensation.
+  double sum() const { return sum_; }
+  double compensation() const { return comp_; }
+  void restore(double sum, double comp) { sum_ = sum, comp_ = comp; }
 
  private:
   double sum_ = 0.0, comp_ = 0.0;
@@ -37,16 +41,38 @@ LoopResult run_loop(SceneStepper& stepper, const LoopParams& params, Progress& p
   const double snap_dt = params.snapshot_interval, series_dt = params.series_interval;
   const double min_dt = 1e-14 * end;  // an adaptive step this small means the run has stalled
   long next_snap = 1, next_series = 1;
-
-  // 1. The initial state.
-  stepper.series_row(0.0, 0.0);
-  stepper.snapshot(0, 0.0);
+  const CheckpointPolicy& checkpoints = params.checkpoints;
+  long next_checkpoint = 1;
 
   LoopResult result;
   CompensatedTime time;
   long step = 0;
-  double dt = stepper.first_step();
+  double dt = 0.0;
+  if (params.resume) {
+    // 1'. A restart: the state of the checkpoint's step end, with the next step's size as the
+    // run had computed it, and where its events stood.
+    const StateArchive& a = *params.resume;
+    stepper.restore_state(a);
+    step = static_cast<long>(a.integer("loop.step"));
+    time.restore(a.real("loop.time_sum"), a.real("loop.time_compensation"));
+    dt = a.real("loop.dt");
+    next_snap = static_cast<long>(a.integer("loop.next_snapshot"));
+    next_series = static_cast<long>(a.integer("loop.next_series"));
+    next_checkpoint = static_cast<long>(a.integer("loop.next_checkpoint"));
+    // A restart may take another checkpoint interval: its events then count from here.
+    if (a.real("loop.checkpoint_interval") != checkpoints.interval && checkpoints.interval > 0.0)
+      next_checkpoint = next_event_after(time.value(), checkpoints.interval);
+    result.steps = step;
+    result.time = time.value();
+    result.last_dt = a.real("loop.last_dt");
+  } else {
+    // 1. The initial state.
+    stepper.series_row(0.0, 0.0);
+    stepper.snapshot(0, 0.0);
+    dt = stepper.first_step();
+  }
   const auto t_loop = std::chrono::steady_clock::now();
+  auto t_checkpoint = t_loop;
   auto done = [&] { return fixed ? step >= fixed_steps : time.value() >= end; };
   while (!done()) {
     SPHFDEM_REQUIRE(instability, step < params.max_steps,
@@ -108,6 +134,35 @@ LoopResult run_loop(SceneStepper& stepper, const LoopParams& params, Progress& p
     result.time = t;
     result.last_dt = dt;
     dt = stepper.next_step();
+
+    // 6. A checkpoint, when one is due, of the state the next step starts from. Neither trigger
+    // touches the stepping: the simulated one does not clip steps, and the wall-clock one
+    // decides only when the (read-only) save happens.
+    if (!checkpoints.write || done()) continue;
+    bool due = false;
+    if (checkpoints.interval > 0.0 && reached(t, next_checkpoint, checkpoints.interval)) {
+      due = true;
+      next_checkpoint = next_event_after(t, checkpoints.interval);
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (checkpoints.wall_interval > 0.0 &&
+        std::chrono::duration<double>(now - t_checkpoint).count() >= checkpoints.wall_interval)
+      due = true;
+    if (!due) continue;
+    StateArchive a;
+    a.put_integer("loop.step", step);
+    a.put_real("loop.time_sum", time.sum());
+    a.put_real("loop.time_compensation", time.compensation());
+    a.put_real("loop.dt", dt);
+    a.put_real("loop.last_dt", result.last_dt);
+    a.put_integer("loop.next_snapshot", next_snap);
+    a.put_integer("loop.next_series", next_series);
+    a.put_integer("loop.next_checkpoint", next_checkpoint);
+    a.put_real("loop.checkpoint_interval", checkpoints.interval);
+    stepper.save_state(a);
+    checkpoints.write(a, step, t);
+    ++result.checkpoints;
+    t_checkpoint = std::chrono::steady_clock::now();
   }
   result.stepping_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
   if (!result.unstable) progress.finish(result.steps, result.time);

@@ -7,9 +7,11 @@
 //  - a flow, with or without a structure: kick-drift-kick at an adaptive step whose time is a
 //    compensated sum, clipped so that snapshots and the end fall exactly on their times
 //    (model/sph_run.cpp, model/coupled_stepper.hpp).
+#include <functional>
 #include <string>
 
 #include "core/progress.hpp"
+#include "core/state_archive.hpp"
 
 namespace sphfdem {
 
@@ -40,6 +42,22 @@ class SceneStepper {
   virtual void end_of_step(long /*step*/) {}
   virtual void series_row(double t, double dt) = 0;
   virtual void snapshot(long step, double t) = 0;
+  // Checkpoints, taken after end_of_step: everything the stepper needs to go on exactly as if
+  // the run had not stopped (its systems, observers, and where its outputs stand). save_state
+  // must not change any state: a run with checkpoints gives the hash of a run without.
+  // restore_state takes a stepper built from the same scene back to the saved state.
+  virtual void save_state(StateArchive& archive) = 0;
+  virtual void restore_state(const StateArchive& archive) = 0;
+};
+
+// When checkpoints are written: by simulated time (at the first step end at or past each
+// multiple of interval; steps are not clipped onto them, so the stepping is the same as
+// without) and by wall-clock time since the last one. Either 0: off.
+struct CheckpointPolicy {
+  double interval = 0.0;       // [s] simulated
+  double wall_interval = 0.0;  // [s] wall clock
+  // Writes the archive as the checkpoint of (step, t); the loop has put its own state in it.
+  std::function<void(StateArchive&, long step, double t)> write;
 };
 
 struct LoopParams {
@@ -47,6 +65,10 @@ struct LoopParams {
   long max_steps = 0;           // [run] max_steps
   double series_interval = 0.0; // [s]; 0: a row every step
   double snapshot_interval = 0.0;  // [s]; 0: the first and the last state only
+  CheckpointPolicy checkpoints;
+  // A restart: the loop's and the stepper's state from this checkpoint; the loop then goes on
+  // from its step without writing the initial row and snapshot again.
+  const StateArchive* resume = nullptr;
 };
 
 struct LoopResult {
@@ -56,6 +78,7 @@ struct LoopResult {
   double time = 0.0;    // [s], its time
   double last_dt = 0.0; // the last step's size [s]
   double stepping_s = 0.0;  // wall time of the loop [s]
+  long checkpoints = 0;     // checkpoints written by this run
 };
 
 // Writes the first row and snapshot, then steps to the end. Throws Error(instability) when

@@ -13,6 +13,18 @@ RunoutMaps::RunoutMaps(const SphSystem& sph, const HeightField& grid, std::strin
   depth_.assign(n, 0.0), depth_max_.assign(n, 0.0), speed_max_.assign(n, 0.0), pressure_max_.assign(n, 0.0);
 }
 
+void RunoutMaps::save_state(StateArchive& a, const std::string& prefix) const {
+  a.put(prefix + "depth_max", std::span<const double>(depth_max_));
+  a.put(prefix + "speed_max", std::span<const double>(speed_max_));
+  a.put(prefix + "pressure_max", std::span<const double>(pressure_max_));
+}
+
+void RunoutMaps::restore_state(const StateArchive& a, const std::string& prefix) {
+  a.doubles_into(prefix + "depth_max", depth_max_);
+  a.doubles_into(prefix + "speed_max", speed_max_);
+  a.doubles_into(prefix + "pressure_max", pressure_max_);
+}
+
 void RunoutMaps::deposit_depth() {
   // Clears only the cells the last call touched: the grid has 1e5 cells, the flow covers few.
   for (const std::size_t c : touched_) depth_[c] = 0.0;

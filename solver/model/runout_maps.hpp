@@ -24,6 +24,9 @@ class RunoutMaps final : public SeriesObserver {
   void columns(std::vector<std::string>&) const override {}
   void values(const SeriesRow&, std::vector<double>&) override {}
   void after_step(double dt) override;
+  // The maxima so far; the depth field is recomputed from the particles at every use.
+  void save_state(StateArchive& archive, const std::string& prefix) const override;
+  void restore_state(const StateArchive& archive, const std::string& prefix) override;
   // Writes maps/flow_depth_max.tif, speed_max.tif, impact_pressure_max.tif and
   // deposit_thickness.tif under out_dir (the deposit from the current state); returns their
   // record for run.json.

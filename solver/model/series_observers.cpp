@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/error.hpp"
+
 namespace sphfdem {
 
 namespace {
@@ -32,6 +34,14 @@ class FlowObserver final : public SeriesObserver {
     power_before_ = power;
   }
   double dissipated() const { return dissipated_; }
+  void save_state(StateArchive& a, const std::string& prefix) const override {
+    a.put_real(prefix + "power_before", power_before_);
+    a.put_real(prefix + "dissipated", dissipated_);
+  }
+  void restore_state(const StateArchive& a, const std::string& prefix) override {
+    power_before_ = a.real(prefix + "power_before");
+    dissipated_ = a.real(prefix + "dissipated");
+  }
 
  private:
   const SphSystem& sph_;
@@ -82,6 +92,16 @@ class SurfaceObserver final : public SeriesObserver {
       impulse_[k] += 0.5 * dt * (normal_before_[k] + now) + contact_.surface_friction_impulse(k);
       normal_before_[k] = now;
     }
+  }
+  void save_state(StateArchive& a, const std::string& prefix) const override {
+    a.put_raw(prefix + "impulse", impulse_);
+    a.put_raw(prefix + "normal_before", normal_before_);
+  }
+  void restore_state(const StateArchive& a, const std::string& prefix) override {
+    a.raw_into(prefix + "impulse", impulse_);
+    a.raw_into(prefix + "normal_before", normal_before_);
+    SPHFDEM_REQUIRE(input, impulse_.size() == contact_.surfaces() && normal_before_.size() == contact_.surfaces(),
+                    a.source << ": " << impulse_.size() << " contact surfaces; this scene has " << contact_.surfaces());
   }
 
  private:
@@ -167,6 +187,21 @@ class BudgetObserver final : public SeriesObserver {
     boundary_ += 0.5 * dt * (b.boundary_power + E.boundary_power);
     dashpot_ += 0.5 * dt * (b.dashpot_power + E.dashpot_power);
     power_before_ = E;
+  }
+  void save_state(StateArchive& a, const std::string& prefix) const override {
+    const SphEnergy& b = power_before_;
+    a.put(prefix + "power_before",
+          std::vector<double>{b.kinetic, b.potential, b.internal, b.contact_springs, b.viscous_power, b.artificial_power,
+                              b.diffusion_power, b.boundary_power, b.dashpot_power});
+    a.put(prefix + "integrals", std::vector<double>{viscous_, artificial_, diffusion_, boundary_, dashpot_, scale_});
+    a.put(prefix + "state0", std::span<const double>(state0_));
+  }
+  void restore_state(const StateArchive& a, const std::string& prefix) override {
+    const std::vector<double> b = a.doubles(prefix + "power_before"), i = a.doubles(prefix + "integrals");
+    SPHFDEM_REQUIRE(input, b.size() == 9 && i.size() == 6, a.source << ": the energy budget's record has another layout");
+    power_before_ = {b[0], b[1], b[2], b[3], b[4], b[5], b[6], b[7], b[8]};
+    viscous_ = i[0], artificial_ = i[1], diffusion_ = i[2], boundary_ = i[3], dashpot_ = i[4], scale_ = i[5];
+    state0_ = a.doubles(prefix + "state0");
   }
 
  private:

@@ -27,6 +27,10 @@ class SeriesObserver {
   virtual void values(const SeriesRow& row, std::vector<double>& out) = 0;
   // After every step (a row or not), over its dt.
   virtual void after_step(double /*dt*/) {}
+  // Checkpoints: what the observer has integrated or remembered so far (a running integral,
+  // the last step's power for the trapezoidal rule, a maximum), under prefix.
+  virtual void save_state(StateArchive& /*archive*/, const std::string& /*prefix*/) const {}
+  virtual void restore_state(const StateArchive& /*archive*/, const std::string& /*prefix*/) {}
 };
 
 // The observers of a scene, in the order of the columns: the flow; the force on each contact

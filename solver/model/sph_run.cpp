@@ -19,6 +19,7 @@
 #include "io/csv_series.hpp"
 #include "io/hdf5_snapshot.hpp"
 #include "io/json_file.hpp"
+#include "model/checkpointing.hpp"
 #include "model/run_loop.hpp"
 #include "model/runout_maps.hpp"
 #include "model/sph_setup.hpp"
@@ -126,6 +127,32 @@ class SphSceneStepper final : public SceneStepper {
     }
   }
   bool writes_snapshots() const { return snapshots_ != nullptr; }
+  // The flow and the structure, the observers' integrals, where the series and the snapshot
+  // indices stand.
+  void save_state(StateArchive& a) override {
+    stepper_.save_state(a);
+    for (std::size_t k = 0; k < observers_.size(); ++k) observers_[k]->save_state(a, "observer." + std::to_string(k) + ".");
+    save_series_mark(a, series_.mark());
+    std::map<std::string, const SnapshotWriter*> writers;
+    if (snapshots_) writers["snapshots"] = snapshots_.get();
+    for (const auto& [name, w] : structure_snapshots_) writers[name] = w.get();
+    save_snapshot_indices(a, writers);
+  }
+  void restore_state(const StateArchive& a) override {
+    stepper_.restore_state(a);
+    for (std::size_t k = 0; k < observers_.size(); ++k)
+      observers_[k]->restore_state(a, "observer." + std::to_string(k) + ".");
+    for (const auto& [name, text] : snapshot_indices(a)) {
+      if (name == "snapshots") {
+        SPHFDEM_REQUIRE(input, snapshots_ != nullptr, a.source << ": the checkpoint has snapshots; this scene writes none");
+        snapshots_->resume(text);
+        continue;
+      }
+      auto& writer = structure_snapshots_[name];
+      if (!writer) writer = std::make_unique<SnapshotWriter>(out_dir_ / name);
+      writer->resume(text);
+    }
+  }
 
  private:
   // The [terrain], once, as a triangle surface with its elevation, so that ParaView shows the
@@ -164,8 +191,16 @@ class SphSceneStepper final : public SceneStepper {
 
 }  // namespace
 
-RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
+RunSummary run_sph_scene(const Scene& scene, const RunOptions& run_options) {
   const auto t_start = std::chrono::steady_clock::now();
+  // 0. A restart: its checkpoint, checked against the scene and the program before anything
+  // is built; the run goes on in its own folder.
+  RunOptions options = run_options;
+  std::optional<RestartPoint> restart;
+  if (!options.restart.empty()) {
+    restart = find_restart(scene, options.restart);
+    options.out_dir = restart->out_dir;
+  }
   // 1. Build: particles, grid, EOS, rheology, and the structure. Input errors surface here,
   // before any output.
   nlohmann::json setup_record = nlohmann::json::object();  // the files the set-up read
@@ -214,17 +249,24 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
       break;
     }
   }
+  if (restart && options.log != nullptr) print_restart(*restart, options.log);
+  const StateArchive* resume = restart ? &restart->checkpoint.state : nullptr;
   std::filesystem::create_directories(options.out_dir);
   std::vector<std::string> columns;
   for (const auto& o : observers) o->columns(columns);
-  CsvSeriesWriter series(options.out_dir / "series.csv", columns);
+  CsvSeriesWriter series(options.out_dir / "series.csv", columns, series_mark(resume));
 
-  // 3. The time loop (model/run_loop.hpp).
+  // 3. The time loop (model/run_loop.hpp); a restart restores the state in it.
   SphSceneStepper scene_stepper(scene, sph, stepper, observers, series, options.out_dir);
   Progress progress(scene.run.end_time, options.log, options.quiet);
-  const LoopResult loop = run_loop(scene_stepper, {scene.run.end_time, scene.run.max_steps,
-                                                   scene.output.series_interval, scene.output.snapshot_interval},
-                                   progress);
+  LoopParams loop_params;
+  loop_params.end_time = scene.run.end_time;
+  loop_params.max_steps = scene.run.max_steps;
+  loop_params.series_interval = scene.output.series_interval;
+  loop_params.snapshot_interval = scene.output.snapshot_interval;
+  loop_params.checkpoints = checkpoint_policy(scene, options.out_dir);
+  loop_params.resume = resume;
+  const LoopResult loop = run_loop(scene_stepper, loop_params, progress);
   const double loop_s = loop.stepping_s;
   series.commit();
   const nlohmann::json map_record = maps ? maps->write(options.out_dir) : nlohmann::json();
@@ -255,6 +297,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& options) {
   for (const auto& [key, value] : setup_record.items()) fields[key] = value;
   if (maps) fields["maps"] = map_record;
   if (sph.implicit_viscosity()) fields["implicit_viscosity_iterations_max"] = sph.implicit_iterations_max();
+  add_checkpoint_record(restart ? &*restart : nullptr, loop, fields);
   finish_run(scene, structure ? "sph+structure" : "sph", scene_stepper.writes_snapshots(), loop_s, fields, options, summary);
   return summary;
 }

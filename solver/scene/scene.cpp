@@ -34,7 +34,14 @@ const SectionBinding<OutputParams>& output_binding() {
            "sampling interval of the CSV time series; 0: every step")
         .real("snapshot_interval", &OutputParams::snapshot_interval, "s", Range::non_negative(), 0.0,
               "interval of HDF5/XDMF snapshots; 0: initial and final states only")
-        .boolean("snapshots", &OutputParams::snapshots, true, "write HDF5 snapshots with an XDMF index");
+        .boolean("snapshots", &OutputParams::snapshots, true, "write HDF5 snapshots with an XDMF index")
+        .real("checkpoint_interval", &OutputParams::checkpoint_interval, "s", Range::non_negative(), 0.0,
+              "simulated time between checkpoints, written at the first step end at or past each multiple into "
+              "<out>/checkpoints/ (the newest two kept) for `sphfdem run SCENE --restart <out>`; steps are not "
+              "clipped onto them, so the results are those of a run without; 0: none by simulated time")
+        .real("checkpoint_wall_interval", &OutputParams::checkpoint_wall_interval, "s", Range::non_negative(), 0.0,
+              "wall-clock time between checkpoints (as checkpoint_interval); when they are written depends on the "
+              "machine, the results do not; 0: none by wall-clock time");
     return b;
   }();
   return binding;

@@ -39,6 +39,8 @@ struct OutputParams {
   double series_interval = 0.0;
   double snapshot_interval = 0.0;
   bool snapshots = true;
+  double checkpoint_interval = 0.0;       // [s] simulated; 0: off
+  double checkpoint_wall_interval = 0.0;  // [s] wall clock; 0: off
 };
 
 struct SpringMassParams {

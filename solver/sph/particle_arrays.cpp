@@ -98,6 +98,58 @@ std::size_t ParticleArrays::remove_fluid(const std::vector<char>& gone) {
   return removed;
 }
 
+namespace {
+std::string field_key(const std::string& prefix, const ParticleField& f) {
+  static const char* axis[] = {"x", "y", "z"};
+  return prefix + f.name + (f.component >= 0 ? std::string(".") + axis[f.component] : std::string());
+}
+}  // namespace
+
+void ParticleArrays::save_state(StateArchive& a, const std::string& prefix) const {
+  a.put_integer(prefix + "fluid", static_cast<std::int64_t>(fluid));
+  a.put_integer(prefix + "wall", static_cast<std::int64_t>(wall));
+  a.put(prefix + "id", std::span<const std::int64_t>(id));
+  for (const auto& f : particle_fields())
+    if (f.use & field_checkpoint) a.put(field_key(prefix, f), std::span<const double>(this->*f.member));
+  for (const auto& m : material)
+    if (m.spec.use & field_checkpoint) a.put(prefix + "material." + m.spec.name, std::span<const double>(m.values));
+}
+
+void ParticleArrays::restore_state(const StateArchive& a, const std::string& prefix) {
+  const auto nf = a.integer(prefix + "fluid"), nw = a.integer(prefix + "wall");
+  SPHFDEM_REQUIRE(input, nf >= 0 && nw >= 0, a.source << ": negative particle counts");
+  SPHFDEM_REQUIRE(input, static_cast<std::size_t>(nw) == wall,
+                  a.source << ": " << nw << " wall particles; this scene builds " << wall);
+  const std::size_t n = static_cast<std::size_t>(nf + nw);
+  std::vector<std::int64_t> ids = a.integers(prefix + "id");
+  SPHFDEM_REQUIRE(input, ids.size() == n, a.source << ": " << ids.size() << " particle ids for " << n << " particles");
+  fluid = static_cast<std::size_t>(nf);
+  // Assigning into the existing arrays keeps their reserved capacity (no allocation when
+  // inflow particles join later).
+  id.assign(ids.begin(), ids.end());
+  for (const auto& f : particle_fields()) {
+    std::vector<double>& v = this->*f.member;
+    if (f.use & field_checkpoint) {
+      const std::vector<double> saved = a.doubles(field_key(prefix, f));
+      SPHFDEM_REQUIRE(input, saved.size() == n, a.source << ": field " << field_key(prefix, f) << " has "
+                                                         << saved.size() << " values for " << n << " particles");
+      v.assign(saved.begin(), saved.end());
+    } else {
+      v.assign(n, f.added_wall);
+    }
+  }
+  for (auto& m : material) {
+    if (m.spec.use & field_checkpoint) {
+      const std::vector<double> saved = a.doubles(prefix + "material." + m.spec.name);
+      SPHFDEM_REQUIRE(input, saved.size() == n, a.source << ": field material." << m.spec.name << " has "
+                                                         << saved.size() << " values for " << n << " particles");
+      m.values.assign(saved.begin(), saved.end());
+    } else {
+      m.values.assign(n, m.spec.initial);
+    }
+  }
+}
+
 std::size_t ParticleArrays::add_material_field(const MaterialFieldSpec& spec) {
   material.push_back({spec, std::vector<double>(size(), spec.initial)});
   material.back().values.reserve(x.capacity());

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/state_archive.hpp"
 #include "core/types.hpp"
 
 namespace sphfdem {
@@ -62,6 +63,12 @@ struct ParticleArrays {
   std::size_t remove_fluid(const std::vector<char>& gone);
   // Adds a material field, sized like the others and filled with spec.initial; returns its index.
   std::size_t add_material_field(const MaterialFieldSpec& spec);
+  // Checkpoints (core/state_archive.hpp): the counts, the ids and every field marked
+  // field_checkpoint, under prefix. restore_state takes the particle counts from the archive
+  // (inflows add particles, outflow removes them) and refuses a material of other fields; a
+  // field not marked keeps its size and is filled with its value for a new particle.
+  void save_state(StateArchive& archive, const std::string& prefix) const;
+  void restore_state(const StateArchive& archive, const std::string& prefix);
   // Calls f(values, value for a new particle) for every per-particle array but id: the common
   // fields of particle_fields(), then the material's.
   template <class F> void for_each_array(F&& f);

@@ -147,6 +147,63 @@ std::size_t SphSystem::emit(double t) {
   return added;
 }
 
+void SphSystem::save_state(StateArchive& a, const std::string& prefix) const {
+  p_.save_state(a, prefix + "particles.");
+  std::vector<std::int64_t> released(released_.begin(), released_.end());
+  a.put(prefix + "released", std::span<const std::int64_t>(released));
+  a.put_integer(prefix + "next_id", next_id_);
+  a.put_integer(prefix + "removed", static_cast<std::int64_t>(removed_));
+  a.put_real(prefix + "removed_mass", removed_mass_);
+  a.put_real(prefix + "removed_energy", removed_energy_);
+  a.put_real(prefix + "inflow_work", inflow_work_);
+  a.put_real(prefix + "implicit_work", implicit_work_);
+  a.put_integer(prefix + "implicit_iterations_max", implicit_iterations_max_);
+  a.put_integer(prefix + "pair_evaluations", pairs_);
+  a.put_real(prefix + "max_mu", max_mu_);
+  a.put(prefix + "wall_force", std::span<const double>(wall_force_));
+  a.put_raw(prefix + "wall_group", wall_group_);
+  std::vector<double> group_force;
+  for (const auto& g : groups_) group_force.insert(group_force.end(), {g.force.x(), g.force.y(), g.force.z()});
+  a.put(prefix + "group_force", std::span<const double>(group_force));
+  a.put(prefix + "power_visc", std::span<const double>(work_.power_visc));
+  a.put(prefix + "power_av", std::span<const double>(work_.power_av));
+  a.put(prefix + "power_delta", std::span<const double>(work_.power_delta));
+  a.put(prefix + "power_wall", std::span<const double>(work_.power_wall));
+  if (contact_) contact_->save_state(a, prefix + "contact.");
+}
+
+void SphSystem::restore_state(const StateArchive& a, const std::string& prefix) {
+  p_.restore_state(a, prefix + "particles.");
+  const std::vector<std::int64_t> released = a.integers(prefix + "released");
+  SPHFDEM_REQUIRE(input, released.size() == inflows_.size(),
+                  a.source << ": " << released.size() << " inflows; this scene has " << inflows_.size());
+  for (std::size_t k = 0; k < released.size(); ++k) released_[k] = static_cast<std::size_t>(released[k]);
+  next_id_ = a.integer(prefix + "next_id");
+  removed_ = static_cast<std::size_t>(a.integer(prefix + "removed"));
+  removed_mass_ = a.real(prefix + "removed_mass");
+  removed_energy_ = a.real(prefix + "removed_energy");
+  inflow_work_ = a.real(prefix + "inflow_work");
+  implicit_work_ = a.real(prefix + "implicit_work");
+  implicit_iterations_max_ = static_cast<int>(a.integer(prefix + "implicit_iterations_max"));
+  pairs_ = a.integer(prefix + "pair_evaluations");
+  max_mu_ = a.real(prefix + "max_mu");
+  a.doubles_into(prefix + "wall_force", wall_force_, true);
+  a.raw_into(prefix + "wall_group", wall_group_);
+  const std::vector<double> group_force = a.doubles(prefix + "group_force");
+  SPHFDEM_REQUIRE(input, group_force.size() == 3 * groups_.size(),
+                  a.source << ": " << group_force.size() / 3 << " wall groups; this scene has " << groups_.size());
+  for (std::size_t g = 0; g < groups_.size(); ++g)
+    groups_[g].force = Vec3(group_force[3 * g], group_force[3 * g + 1], group_force[3 * g + 2]);
+  a.doubles_into(prefix + "power_visc", work_.power_visc, true);
+  a.doubles_into(prefix + "power_av", work_.power_av, true);
+  a.doubles_into(prefix + "power_delta", work_.power_delta, true);
+  a.doubles_into(prefix + "power_wall", work_.power_wall, true);
+  SPHFDEM_REQUIRE(input, (contact_ != nullptr) == a.has(prefix + "contact.records"),
+                  a.source << ": the checkpoint's flow " << (contact_ ? "has no" : "has a") << " surface contact");
+  if (contact_) contact_->restore_state(a, prefix + "contact.");
+  start_valid_ = false;
+}
+
 double SphSystem::inflow_volume(double t) const {
   double v = 0.0;
   for (const auto& f : inflows_) v += f.hydrograph().volume(t);

@@ -103,6 +103,14 @@ class SphSystem {
   double viscous_power() const;  // [W], sum of V mu gamma_dot^2 over the fluid
 
   MeshFields mesh_fields() const;
+  // Checkpoints (core/state_archive.hpp), between steps: the particles with every field the
+  // next step reads (the last rates included: the step's first kick uses them), the contact
+  // records, the inflows' progress, the outflow's tallies, the largest viscosity (the step
+  // bound), the walls' last reactions and the budget's last powers. The grids, the pair
+  // schedule and the work arrays are rebuilt by the next rates from the positions alone, so
+  // they are not kept. restore_state expects the system built from the same scene.
+  void save_state(StateArchive& archive, const std::string& prefix) const;
+  void restore_state(const StateArchive& archive, const std::string& prefix);
   const ParticleArrays& particles() const { return p_; }
   double smoothing_length() const { return h_; }
   double rest_density() const { return eos().reference_density(); }

@@ -97,6 +97,23 @@ std::vector<double> CentralDifference::velocity(const IntegratorState& state) co
   return v;
 }
 
+void CentralDifference::save_state(StateArchive& a, const std::string& prefix) const {
+  a.put_integer(prefix + "step", step_);
+  a.put_real(prefix + "dt", dt_);
+  a.put(prefix + "u", std::span<const double>(u_));
+  a.put(prefix + "v_half", std::span<const double>(v_half_));
+  a.put(prefix + "a", std::span<const double>(a_));
+}
+
+void CentralDifference::restore_state(const StateArchive& a, const std::string& prefix) {
+  const double dt = a.real(prefix + "dt");
+  SPHFDEM_REQUIRE(input, dt == dt_, a.source << ": the checkpoint's step is " << dt << " s; this run's is " << dt_ << " s");
+  step_ = static_cast<long>(a.integer(prefix + "step"));
+  a.doubles_into(prefix + "u", u_);
+  a.doubles_into(prefix + "v_half", v_half_);
+  a.doubles_into(prefix + "a", a_);
+}
+
 void CentralDifference::restore(long step, const std::vector<double>& u, const std::vector<double>& v) {
   SPHFDEM_VERIFY(u.size() == u_.size() && v.size() == u_.size(), "restored state has the wrong size");
   step_ = step;

@@ -49,6 +49,11 @@ class CentralDifference {
   // Restores a state saved from displacement() and velocity() at step n.
   void restore(long step, const std::vector<double>& u, const std::vector<double>& v);
   void save(IntegratorState& state) const;
+  // Checkpoints: the step count, u_n, v_{n-1/2} and a_n exactly (restore() above recomputes
+  // a_n, which would run the forces and move the structure's trial history). The system's own
+  // history is its save_state's.
+  void save_state(StateArchive& archive, const std::string& prefix) const;
+  void restore_state(const StateArchive& archive, const std::string& prefix);
   // Velocity v_n of a saved state.
   std::vector<double> velocity(const IntegratorState& state) const;
 

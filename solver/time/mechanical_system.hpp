@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "core/state_archive.hpp"
+
 namespace sphfdem {
 
 // A mesh view for snapshots: node coordinates (3 per node), cells of one XDMF topology type
@@ -58,6 +60,11 @@ class MechanicalSystem {
   // Forgets any history the forces carry (damage, dissipated energy), so a check can run the
   // same system again from its initial state.
   virtual void reset_history() {}
+  // Checkpoints: the history the forces carry between steps (damage, removed interfaces,
+  // contact friction), under prefix; the integrator keeps the displacements and velocities.
+  // A system without history saves nothing.
+  virtual void save_state(StateArchive& /*archive*/, const std::string& /*prefix*/) const {}
+  virtual void restore_state(const StateArchive& /*archive*/, const std::string& /*prefix*/) {}
   // Further columns of the time series (name with unit) and their values at displacement u.
   virtual std::vector<std::string> extra_series_columns() const { return {}; }
   virtual std::vector<double> extra_series_values(std::span<const double>) const { return {}; }
