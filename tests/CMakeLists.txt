@@ -147,16 +147,22 @@ set_tests_properties(determinism_threads_cli PROPERTIES LABELS "unit;regression"
 # killed after its first checkpoint and restarted: A again, and series.csv and the snapshot
 # indices byte for byte the uninterrupted run's (tests/cli/restart_kill.py says how).
 find_program(SPHFDEM_PYTHON3 python3 REQUIRED)
-# The bar of the README's quick start is a system without history, too short to kill: there
-# the test checks only that checkpoints change nothing.
-foreach(spec IN ITEMS "inflow;0.06;--refusals" "structure;0.02;" "coupled;0.03;")
-  list(GET spec 0 scene)
+# The scenes: an inflow with outflow (restart/inflow.toml), a structure whose interfaces fail
+# (restart/structure.toml), a flow striking a structure with boundary particles
+# (restart/coupled.toml), and a Bingham flow on a DEM terrain with implicit viscosity and
+# run-out maps (terrain_block.toml, whose maps are compared too). The bar of the README's quick
+# start is a system without history, too short to kill: there the test checks only that
+# checkpoints change nothing.
+foreach(spec IN ITEMS "restart/inflow;0.06;--refusals" "restart/structure;0.02;" "restart/coupled;0.03;"
+                      "terrain_block;0.01;")
+  list(GET spec 0 file)
   list(GET spec 1 interval)
   list(GET spec 2 extra)
+  get_filename_component(scene ${file} NAME)
   foreach(threads IN ITEMS 1 2)
     add_test(NAME restart_kill_${scene}_${threads}threads
       COMMAND ${SPHFDEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/cli/restart_kill.py ${SPHFDEM_BIN}
-              ${CMAKE_CURRENT_SOURCE_DIR}/data/restart/${scene}.toml ${CLI_OUT}/restart_${scene}_${threads} ${threads}
+              ${CMAKE_CURRENT_SOURCE_DIR}/data/${file}.toml ${CLI_OUT}/restart_${scene}_${threads} ${threads}
               ${interval} ${extra})
     # The two-thread runs alone, as the determinism tests: two threaded processes on two cores
     # time-slice each other's parallel regions and crawl.

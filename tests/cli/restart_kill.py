@@ -52,6 +52,11 @@ def xdmf_indices(out):
     return {os.path.relpath(p, out): read(p) for p in sorted(glob.glob(os.path.join(out, "*", "snapshots.xdmf")))}
 
 
+def maps(out):
+    """The run-out maps of a run over a terrain (GeoTIFFs of the maxima), by name."""
+    return {os.path.basename(p): read(p) for p in sorted(glob.glob(os.path.join(out, "maps", "*.tif")))}
+
+
 def main():
     if len(sys.argv) < 6:
         fail(__doc__)
@@ -152,7 +157,10 @@ def main():
     if xdmf_indices(killed) != xdmf_indices(full):
         fail("the snapshot indices after the restart differ from the uninterrupted run's: %s vs %s"
              % (sorted(xdmf_indices(killed)), sorted(xdmf_indices(full))))
-    print("PASS: A = B = %s, series.csv and %d snapshot indices byte-identical" % (a, len(xdmf_indices(full))))
+    if maps(killed) != maps(full):
+        fail("the run-out maps after the restart differ from the uninterrupted run's")
+    print("PASS: A = B = %s, series.csv, %d snapshot indices and %d run-out maps byte-identical"
+          % (a, len(xdmf_indices(full)), len(maps(full))))
 
 
 if __name__ == "__main__":
