@@ -151,11 +151,12 @@ find_program(SPHFDEM_PYTHON3 python3 REQUIRED)
 # The scenes: an inflow with outflow (restart/inflow.toml), a structure whose interfaces fail
 # (restart/structure.toml), a flow striking a structure with boundary particles
 # (restart/coupled.toml), and a Bingham flow on a DEM terrain with implicit viscosity and
-# run-out maps (terrain_block.toml, whose maps are compared too). The bar of the README's quick
+# run-out maps (terrain_block.toml, whose maps are compared too), and a yielding Drucker-Prager
+# soil (restart/soil.toml: stress tensor, its rate and plastic work as state). The bar of the README's quick
 # start is a system without history, too short to kill: there the test checks only that
 # checkpoints change nothing.
 foreach(spec IN ITEMS "restart/inflow;0.06;--refusals" "restart/structure;0.02;" "restart/coupled;0.03;"
-                      "terrain_block;0.01;")
+                      "terrain_block;0.01;" "restart/soil;0.03;")
   list(GET spec 0 file)
   list(GET spec 1 interval)
   list(GET spec 2 extra)
