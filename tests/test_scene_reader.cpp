@@ -196,5 +196,34 @@ TEST(SceneReader, InitialFileWithWrongNodeCountIsRejected) {
   }
 }
 
+// Found by fuzzing the scene reader with overrides (tests/fuzz/, issue 14): an index that is not
+// a number threw std::invalid_argument past the Error facility, and an override into an array
+// of values ("a = [1, 2]", then a.0.name=...) wrote through a null table.
+TEST(SceneReader, OverridesWithABadIndexOrIntoValuesAreInputErrors) {
+  auto message = [](const std::string& text, const std::string& override_text) {
+    try {
+      (void)read_scene_string(text, "o.toml", SceneUse::run, {override_text});
+    } catch (const Error& e) {
+      EXPECT_EQ(e.kind(), ErrorKind::input) << e.what();
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string boxes = std::string(good_bar) + "\n[[fluid_box]]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n";
+  std::string m = message(boxes, "fluid_box.x.name=\"a\"");
+  EXPECT_NE(m.find("must be a whole number counting from 0"), std::string::npos) << m;
+  m = message(boxes, "fluid_box.-1.name=\"a\"");
+  EXPECT_NE(m.find("must be a whole number counting from 0"), std::string::npos) << m;
+  m = message(boxes, "fluid_box.99999999999999999999.name=\"a\"");
+  EXPECT_NE(m.find("must be a whole number counting from 0"), std::string::npos) << m;
+  m = message(boxes, "fluid_box.1.name=\"a\"");
+  EXPECT_NE(m.find("no [[fluid_box]] number 1"), std::string::npos) << m;
+  m = message("a = [1, 2]\n", "a.0.name=1");
+  EXPECT_NE(m.find("is not a list of sections"), std::string::npos) << m;
+  // A good index still reaches the section (the box then fails later, for want of [sph]).
+  m = message(boxes, "fluid_box.0.name=\"a\"");
+  EXPECT_NE(m.find("no [sph] section"), std::string::npos) << m;
+}
+
 }  // namespace
 }  // namespace sphfdem

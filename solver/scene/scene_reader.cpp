@@ -627,13 +627,27 @@ void apply_override(toml::table& root, const std::string& text, const std::files
     section = root.get(parts[0])->as_table();
     SPHFDEM_REQUIRE(input, section != nullptr, "override \"" << text << "\": " << parts[0] << " is not a section");
   } else {
+    // The index is digits only: std::stoul would throw std::invalid_argument (not an Error) on
+    // "fluid_box.x.name", and wrap "-1" to a huge index (found by fuzzing, issue 14).
+    const std::string& digits = parts[1];
+    SPHFDEM_REQUIRE(input, !digits.empty() && digits.size() <= 9 &&
+                               digits.find_first_not_of("0123456789") == std::string::npos,
+                    "override \"" << text << "\": the index \"" << digits << "\" of [[" << parts[0]
+                                   << "]] must be a whole number counting from 0, e.g. " << parts[0] << ".0."
+                                   << parts[2]);
+    const std::size_t index = static_cast<std::size_t>(std::stoul(digits));
     toml::array* list = root.contains(parts[0]) ? root.get(parts[0])->as_array() : nullptr;
-    const std::size_t index = static_cast<std::size_t>(std::stoul(parts[1]));
     SPHFDEM_REQUIRE(input, list != nullptr && index < list->size(),
                     "override \"" << text << "\": the scene has no [[" << parts[0] << "]] number " << index
                                    << " (counting from 0)");
+    // An array of values, not of tables ("a = [1, 2]"), has no sections to set a key in: the
+    // element is no table, and writing through it was a null dereference (found by fuzzing).
     section = list->get(index)->as_table();
+    SPHFDEM_REQUIRE(input, section != nullptr,
+                    "override \"" << text << "\": " << parts[0] << " is not a list of sections ([[" << parts[0]
+                                   << "]]), so " << parts[0] << "." << index << " has no keys to set");
   }
+  SPHFDEM_VERIFY(value != nullptr, "override \"" << text << "\": the parsed snippet has no value");
   section->insert_or_assign(parts.back(), std::move(*value));
 }
 
