@@ -244,5 +244,26 @@ TEST(ParticleSurfaceContact, CornerParticleFeelsBothSurfaces) {
   EXPECT_NEAR(az, 1000.0 * 0.003, 1e-9);
 }
 
+// Found by fuzzing the STL reader (tests/fuzz/, issue 14): finite coordinates whose cross
+// product overflows passed the zero-area test and gave NaN normals.
+TEST(SurfaceReaders, TrianglesWhoseAreaOverflowsAreRefused) {
+  test::TempDir dir("stl_overflow");
+  test::write_file(dir / "huge.stl", "solid h\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1e300 0 0\n"
+                                     "vertex 0 1e300 0\nendloop\nendfacet\nendsolid h\n");
+  std::string m = failure(dir / "huge.stl");
+  EXPECT_NE(m.find("huge.stl:7:"), std::string::npos) << m;  // the facet's endloop
+  EXPECT_NE(m.find("area overflows"), std::string::npos) << m;
+  // The same through a scale: coordinates of 1e30 are fine, times 1e60 they are not.
+  test::write_file(dir / "scaled.obj", "v 0 0 0\nv 1e30 0 0\nv 0 1e30 0\nf 1 2 3\n");
+  EXPECT_NO_THROW((void)read_obj(dir / "scaled.obj", 1.0));
+  try {
+    (void)read_obj(dir / "scaled.obj", 1e60);
+    ADD_FAILURE() << "accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input);
+    EXPECT_NE(std::string(e.what()).find("area overflows"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace sphfdem

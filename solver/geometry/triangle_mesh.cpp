@@ -82,6 +82,18 @@ class VertexMerger {
 void add_triangle(TriangleMesh& m, const std::array<int, 3>& t, const std::string& where) {
   const Vec3 n = (m.vertices[t[1]] - m.vertices[t[0]]).cross(m.vertices[t[2]] - m.vertices[t[0]]);
   SPHFDEM_REQUIRE(input, n.norm() > 0.0, where << "degenerate triangle (zero area)");
+  // Finite coordinates can still overflow |n|^2, which grows as |x|^4 (edges above about 1e77 m,
+  // e.g. a file in the wrong unit or a wrong scale): normal() would then be NaN or zero, not a
+  // unit vector, and the contact would carry it everywhere. Found by fuzzing (issue 14).
+  const auto text = [](const Vec3& x) {
+    std::ostringstream os;
+    os << "(" << x.x() << ", " << x.y() << ", " << x.z() << ")";
+    return os.str();
+  };
+  SPHFDEM_REQUIRE(input, std::isfinite(n.squaredNorm()),
+                  where << "the triangle's area overflows (vertices " << text(m.vertices[t[0]]) << ", "
+                        << text(m.vertices[t[1]]) << ", " << text(m.vertices[t[2]])
+                        << " m after scaling); allowed: edges below about 1e75 m");
   m.triangles.push_back(t);
 }
 
