@@ -7,6 +7,9 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <sstream>
+#include <utility>
+#include <vector>
 
 #include "core/error.hpp"
 #include "geometry/block_mesh.hpp"
@@ -16,6 +19,7 @@
 #include "geometry/gmsh_reader.hpp"
 #include "geometry/voronoi_blocks.hpp"
 #include "time/central_difference.hpp"
+#include "test_support.hpp"
 
 namespace sphfdem {
 namespace {
@@ -489,6 +493,80 @@ TEST(GmshReader, MalformedFilesNameTheLineAndTheProblem) {
   EXPECT_NE(version.find("bad_version.msh:2:"), std::string::npos) << version;
   EXPECT_NE(version.find("4.1"), std::string::npos) << version;
   EXPECT_NE(message(data / "no_such.msh").find("cannot open"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace sphfdem
+
+namespace sphfdem {
+namespace {
+
+// Found by fuzzing the Gmsh reader (tests/fuzz/, issue 14): meshes that broke the block mesh's
+// invariants reached them as internal errors (exit 4), or passed a NaN volume on. Each is the
+// file's fault: Error(input) naming the file and what is allowed.
+// A minimal MSH 4.1 file: block b is volume entity b + 1 with physical tag 101 + b; tets are
+// (block, four 1-based node tags).
+std::string small_msh(const std::vector<Vec3>& nodes, const std::vector<std::pair<int, std::array<int, 4>>>& tets,
+                      int blocks) {
+  std::ostringstream s;
+  s.precision(17);
+  s << "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Entities\n0 0 0 " << blocks << "\n";
+  for (int b = 0; b < blocks; ++b) s << b + 1 << " 0 0 0 1 1 1 1 " << 101 + b << " 0\n";
+  s << "$EndEntities\n$Nodes\n1 " << nodes.size() << " 1 " << nodes.size() << "\n3 1 0 " << nodes.size() << "\n";
+  for (std::size_t i = 0; i < nodes.size(); ++i) s << i + 1 << "\n";
+  for (const Vec3& x : nodes) s << x.x() << " " << x.y() << " " << x.z() << "\n";
+  s << "$EndNodes\n$Elements\n" << blocks << " " << tets.size() << " 1 " << tets.size() << "\n";
+  int tag = 1;
+  for (int b = 0; b < blocks; ++b) {
+    long count = 0;
+    for (const auto& t : tets) count += t.first == b;
+    s << "3 " << b + 1 << " 4 " << count << "\n";
+    for (const auto& [block, n] : tets)
+      if (block == b) s << tag++ << " " << n[0] << " " << n[1] << " " << n[2] << " " << n[3] << "\n";
+  }
+  s << "$EndElements\n";
+  return s.str();
+}
+
+std::string gmsh_failure(const std::string& text, const std::string& name) {
+  test::TempDir dir("gmsh_fuzz");
+  test::write_file(dir / name, text);
+  try {
+    (void)read_gmsh_blocks(dir / name);
+  } catch (const Error& e) {
+    EXPECT_EQ(e.kind(), ErrorKind::input) << e.what();
+    EXPECT_NE(std::string(e.what()).find(name), std::string::npos) << e.what();
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(GmshReader, FuzzFoundMeshesAreInputErrors) {
+  const std::vector<Vec3> tet = {Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(0, 1, 0), Vec3(0, 0, 1)};
+  // The reference: one tetrahedron is read.
+  EXPECT_EQ(gmsh_failure(small_msh(tet, {{0, {1, 2, 3, 4}}}, 1), "one.msh"), "accepted");
+  // Coordinates whose volume overflows to infinity or NaN.
+  const std::vector<Vec3> huge = {Vec3(0, 0, 0), Vec3(1e200, 0, 0), Vec3(0, 1e200, 0), Vec3(0, 0, 1e200)};
+  std::string m = gmsh_failure(small_msh(huge, {{0, {1, 2, 3, 4}}}, 1), "huge.msh");
+  EXPECT_NE(m.find("overflows"), std::string::npos) << m;
+  // A tetrahedron listed twice.
+  m = gmsh_failure(small_msh(tet, {{0, {1, 2, 3, 4}}, {0, {2, 1, 4, 3}}}, 1), "twice.msh");
+  EXPECT_NE(m.find("listed twice"), std::string::npos) << m;
+  // Three tetrahedra of one block on one face (apexes at z = 1, 2 and -1).
+  std::vector<Vec3> fan = tet;
+  fan.push_back(Vec3(0, 0, 2));
+  fan.push_back(Vec3(0, 0, -1));
+  m = gmsh_failure(small_msh(fan, {{0, {1, 2, 3, 4}}, {0, {1, 2, 3, 5}}, {0, {1, 2, 3, 6}}}, 1), "fan.msh");
+  EXPECT_NE(m.find("more than two tetrahedra"), std::string::npos) << m;
+  // Two node tags at one point in one block.
+  std::vector<Vec3> twin = tet;
+  twin.push_back(Vec3(1, 0, 0));
+  twin.push_back(Vec3(1, 1, 1));
+  m = gmsh_failure(small_msh(twin, {{0, {1, 2, 3, 4}}, {0, {5, 3, 4, 6}}}, 1), "twin.msh");
+  EXPECT_NE(m.find("lie at the same point"), std::string::npos) << m;
+  // Three blocks on one place: the same tetrahedron in each.
+  m = gmsh_failure(small_msh(tet, {{0, {1, 2, 3, 4}}, {1, {1, 2, 3, 4}}, {2, {1, 2, 3, 4}}}, 3), "three.msh");
+  EXPECT_NE(m.find("do not fit together"), std::string::npos) << m;
 }
 
 }  // namespace

@@ -1,7 +1,10 @@
 #include "geometry/gmsh_reader.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <map>
+#include <set>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -215,6 +218,9 @@ BlockMesh assemble_blocks(const std::filesystem::path& file, const std::map<long
   BlockMesh mesh;
   mesh.blocks = next;
   std::map<std::pair<int, long>, int> local;  // (block, gmsh node) -> node index
+  // (block, position) -> gmsh node: two nodes of one block at one point are not merged by
+  // Gmsh's export and would make faces that coincide in space but not in nodes.
+  std::map<std::pair<int, std::array<double, 3>>, long> at_position;
   for (const auto& [volume, t] : tets) {
     auto v = volume_physical.find(volume);
     SPHFDEM_REQUIRE(input, v != volume_physical.end(), file.string() << ": elements in volume " << volume
@@ -227,18 +233,65 @@ BlockMesh assemble_blocks(const std::filesystem::path& file, const std::map<long
                                                              << ", which $Nodes does not define");
       auto [it, inserted] = local.try_emplace({block, t[k]}, static_cast<int>(mesh.nodes.size()));
       if (inserted) {
-        mesh.nodes.push_back(n->second);
+        const Vec3& x = n->second;
+        auto [p, fresh] = at_position.try_emplace({block, {x.x(), x.y(), x.z()}}, t[k]);
+        SPHFDEM_REQUIRE(input, fresh,
+                        file.string() << ": nodes " << p->second << " and " << t[k] << " of physical volume "
+                                      << v->second << " lie at the same point (" << x.x() << ", " << x.y() << ", "
+                                      << x.z() << "); allowed: one node per point in a block (in Gmsh: Geometry > "
+                                         "Coherence, or Mesh > Remove duplicate nodes)");
+        mesh.nodes.push_back(x);
         mesh.node_block.push_back(block);
       }
       tet[k] = it->second;
     }
     const double volume6 = tetrahedron_volume(mesh.nodes[tet[0]], mesh.nodes[tet[1]], mesh.nodes[tet[2]], mesh.nodes[tet[3]]);
     SPHFDEM_REQUIRE(input, volume6 != 0.0, file.string() << ": a tetrahedron of volume " << volume << " is flat");
+    // Finite coordinates can overflow the volume (|x| above about 1e100 m): a NaN or infinite
+    // volume passed the test above and reached check_block_mesh as an internal error (found by
+    // fuzzing, issue 14).
+    SPHFDEM_REQUIRE(input, std::isfinite(volume6),
+                    file.string() << ": a tetrahedron of volume " << volume << " (nodes " << t[0] << ", " << t[1]
+                                  << ", " << t[2] << ", " << t[3]
+                                  << ") has a volume that overflows; allowed: coordinates below about 1e100 m");
     if (volume6 < 0.0) std::swap(tet[2], tet[3]);
     mesh.tetrahedra.push_back(tet);
     mesh.tet_block.push_back(block);
   }
-  detail::find_interfaces(mesh);
+  // A tetrahedron listed twice, or a face of more than two tetrahedra of one block (tetrahedra
+  // that overlap), breaks find_interfaces' invariants or doubles mass; here it comes from the
+  // file, so it is the file's error (exit 2), not the program's (found by fuzzing).
+  {
+    static constexpr int faces[4][3] = {{1, 2, 3}, {0, 3, 2}, {0, 1, 3}, {0, 2, 1}};
+    std::map<std::array<int, 3>, int> uses;
+    std::set<std::array<int, 4>> seen;
+    for (const auto& t : mesh.tetrahedra) {
+      std::array<int, 4> sorted = t;
+      std::sort(sorted.begin(), sorted.end());
+      SPHFDEM_REQUIRE(input, seen.insert(sorted).second,
+                      file.string() << ": a tetrahedron of block " << mesh.node_block[t[0]] + 1
+                                    << " (the physical volumes, numbered from 1 in ascending tag) is listed twice "
+                                       "(it would count its mass twice); allowed: each tetrahedron once");
+      for (const auto& f : faces) {
+        std::array<int, 3> key = {t[f[0]], t[f[1]], t[f[2]]};
+        std::sort(key.begin(), key.end());
+        SPHFDEM_REQUIRE(input, ++uses[key] <= 2,
+                        file.string() << ": a triangle of block " << mesh.node_block[key[0]] + 1
+                                      << " (the physical volumes, numbered from 1 in ascending tag) is a face of "
+                                         "more than two tetrahedra: tetrahedra overlap; allowed: a conforming mesh, each face shared by at most two");
+      }
+    }
+  }
+  // The blocks' faces are matched in space. Faces of three blocks at one place (blocks that
+  // overlap) break that matching's invariants; for a mesh read from a file they are the file's
+  // fault, so its internal Error becomes an input one naming the file.
+  try {
+    detail::find_interfaces(mesh);
+  } catch (const Error& e) {
+    if (e.kind() != ErrorKind::internal) throw;
+    SPHFDEM_FAIL(input, file.string() << ": the blocks (physical volumes) do not fit together: " << e.what()
+                                      << "; allowed: blocks that meet face to face without overlapping");
+  }
   for (const auto& t : mesh.tetrahedra)
     mesh.box_volume += tetrahedron_volume(mesh.nodes[t[0]], mesh.nodes[t[1]], mesh.nodes[t[2]], mesh.nodes[t[3]]);
   mesh.source = "Gmsh mesh " + file.filename().string() + ": " + std::to_string(mesh.blocks) + " physical volumes";
