@@ -350,5 +350,36 @@ TEST(RunoutMaps, GeoTiffsOnTheDemsGridInItsCrs) {
   EXPECT_GT(speed, 0.0);
 }
 
+// Found by fuzzing the DEM reader (tests/fuzz/, issue 14). A header claims any size in a few
+// bytes: a read above max_dem_cells is refused before it is allocated, and a crop that fits
+// is still read. Extreme geotransforms (cells of 1e-300 m, an origin of 1e308 m) put the crop's
+// column numbers beyond any long, which was undefined behaviour; now a clear error.
+TEST(DemRaster, HugeClaimsAndExtremeGeotransformsAreInputErrors) {
+  test::TempDir dir("fuzz");
+  {
+    GDALAllRegister();
+    const char* options[] = {"SPARSE_OK=TRUE", "TILED=YES", "BLOCKXSIZE=4096", "BLOCKYSIZE=4096", nullptr};
+    GDALDataset* d = GetGDALDriverManager()->GetDriverByName("GTiff")->Create(
+        (dir / "huge.tif").c_str(), 60000, 60000, 1, GDT_Float32, const_cast<char**>(options));
+    ASSERT_NE(d, nullptr);
+    double gt[6] = {0.0, 1.0, 0.0, 60000.0, 0.0, -1.0};
+    d->SetGeoTransform(gt);
+    GDALClose(d);
+  }
+  EXPECT_LT(std::filesystem::file_size(dir / "huge.tif"), 100000u);
+  expect_input_error(dir / "huge.tif", {}, "allowed: at most 50000000 cells");
+  const DemRaster cropped = read_dem_raster(dir / "huge.tif", {true, 100.0, 110.0, 200.0, 205.0});
+  EXPECT_EQ(cropped.nx, 10);  // centres 100.5 ... 109.5
+  EXPECT_EQ(cropped.ny, 5);   // centres 200.5 ... 204.5
+  EXPECT_EQ(cropped.raster_nx, 60000);
+
+  test::write_file(dir / "tiny.asc", "ncols 2\nnrows 2\nxllcorner 0\nyllcorner 0\ncellsize 1e-300\n1 2\n3 4\n");
+  EXPECT_EQ(read_dem_raster(dir / "tiny.asc").nx, 2);  // whole: fine
+  EXPECT_EQ(read_dem_raster(dir / "tiny.asc", {true, -100.0, 100.0, -100.0, 100.0}).nx, 2);  // holds all 2 x 2
+  expect_input_error(dir / "tiny.asc", {true, 1.0, 2.0, 1.0, 2.0}, "the window");
+  test::write_file(dir / "far.asc", "ncols 2\nnrows 2\nxllcorner 1e308\nyllcorner 0\ncellsize 1e308\n1 2\n3 4\n");
+  expect_input_error(dir / "far.asc", {}, "is not finite");
+}
+
 }  // namespace
 }  // namespace sphfdem

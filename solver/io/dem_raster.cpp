@@ -66,15 +66,35 @@ DemRaster read_dem_raster(const std::filesystem::path& file, const RasterWindow&
   SPHFDEM_REQUIRE(input, gt[2] == 0.0 && gt[4] == 0.0 && gt[1] > 0.0 && gt[5] < 0.0,
                   what << "a rotated or south-up raster (geotransform " << gt[1] << ", " << gt[2] << ", " << gt[4]
                        << ", " << gt[5] << "); allowed: north-up, square or rectangular cells");
+  // GDAL passes on whatever the header says ("xllcorner 1e999" is an infinite origin): the
+  // origin, the cell sizes and the far corner must be finite numbers (found by fuzzing).
+  SPHFDEM_REQUIRE(input,
+                  std::isfinite(gt[0]) && std::isfinite(gt[3]) && std::isfinite(gt[1]) && std::isfinite(gt[5]) &&
+                      std::isfinite(gt[0] + gt[1] * static_cast<double>(r.raster_nx)) &&
+                      std::isfinite(gt[3] + gt[5] * static_cast<double>(r.raster_ny)),
+                  what << "the origin (" << gt[0] << ", " << gt[3] << ") m, the cell size " << gt[1] << " x " << -gt[5]
+                       << " m or the extent of " << r.raster_nx << " x " << r.raster_ny
+                       << " cells is not finite; allowed: finite coordinates");
+  SPHFDEM_REQUIRE(input, r.raster_nx >= 1 && r.raster_ny >= 1,
+                  what << "the raster has " << r.raster_nx << " x " << r.raster_ny << " cells; allowed: at least 1 x 1");
   // Cells whose centres lie in the window: columns [c0, c1), rows [r0, r1) from the north.
   long c0 = 0, c1 = r.raster_nx, r0 = 0, r1 = r.raster_ny;
   if (window.crop) {
     const auto col = [&](double x) { return (x - gt[0]) / gt[1] - 0.5; };
     const auto row = [&](double y) { return (y - gt[3]) / gt[5] - 0.5; };
-    c0 = std::max(0L, static_cast<long>(std::ceil(col(window.x_min))));
-    c1 = std::min(r.raster_nx, static_cast<long>(std::floor(col(window.x_max))) + 1);
-    r0 = std::max(0L, static_cast<long>(std::ceil(row(window.y_max))));
-    r1 = std::min(r.raster_ny, static_cast<long>(std::floor(row(window.y_min))) + 1);
+    // Clamped in floating point before the conversion: a window far from the raster, or a
+    // raster of tiny cells (cellsize 1e-300), puts these beyond any long, and converting such
+    // a double is undefined behaviour (found by fuzzing). NaN cannot arise (all finite above),
+    // but is sent to the empty side all the same.
+    const auto index = [](double v, long lo, long hi) {
+      if (!(v >= static_cast<double>(lo))) return lo;
+      if (v >= static_cast<double>(hi)) return hi;
+      return static_cast<long>(v);
+    };
+    c0 = index(std::ceil(col(window.x_min)), 0, r.raster_nx);
+    c1 = index(std::floor(col(window.x_max)) + 1.0, 0, r.raster_nx);
+    r0 = index(std::ceil(row(window.y_max)), 0, r.raster_ny);
+    r1 = index(std::floor(row(window.y_min)) + 1.0, 0, r.raster_ny);
     SPHFDEM_REQUIRE(input, c1 - c0 >= 2 && r1 - r0 >= 2,
                     what << "the window x in [" << window.x_min << ", " << window.x_max << "], y in [" << window.y_min
                          << ", " << window.y_max << "] m holds " << std::max(0L, c1 - c0) << " x "
@@ -88,24 +108,32 @@ DemRaster read_dem_raster(const std::filesystem::path& file, const RasterWindow&
   r.dy = -gt[5];
   r.x0 = gt[0] + (static_cast<double>(c0) + 0.5) * gt[1];
   r.y0 = gt[3] + (static_cast<double>(r1 - 1) + 0.5) * gt[5];  // the southmost row read
+  // A header is a few bytes that can claim any size (a 60000 x 60000 GeoTIFF of sparse tiles
+  // is 3 kB): refuse a read beyond max_dem_cells before allocating it (found by fuzzing).
+  SPHFDEM_REQUIRE(input, r.nx * r.ny <= max_dem_cells,
+                  what << "reading " << r.nx << " x " << r.ny << " = " << r.nx * r.ny << " cells"
+                       << (window.crop ? " (in the window)" : "") << "; allowed: at most " << max_dem_cells
+                       << " cells (" << max_dem_cells * sizeof(double) / 1000000
+                       << " MB of heights); crop the raster to the flow's area ([terrain] crop = true, x_min, "
+                          "x_max, y_min, y_max) or resample it to coarser cells");
   GDALRasterBand* band = ds->GetRasterBand(1);
-  std::vector<double> north_first(static_cast<std::size_t>(r.nx * r.ny));
+  // Read north row first into z, then flip the rows in place: one array of heights, not two.
+  r.z.resize(static_cast<std::size_t>(r.nx * r.ny));
   SPHFDEM_REQUIRE(input,
                   band->RasterIO(GF_Read, static_cast<int>(c0), static_cast<int>(r0), static_cast<int>(r.nx),
-                                 static_cast<int>(r.ny), north_first.data(), static_cast<int>(r.nx),
+                                 static_cast<int>(r.ny), r.z.data(), static_cast<int>(r.nx),
                                  static_cast<int>(r.ny), GDT_Float64, 0, 0, nullptr) == CE_None,
                   what << "the heights cannot be read" << QuietGdal::last());
+  for (long j = 0; j < r.ny / 2; ++j) {
+    const auto north = r.z.begin() + j * r.nx, south = r.z.begin() + (r.ny - 1 - j) * r.nx;
+    std::swap_ranges(north, north + r.nx, south);
+  }
   int has_nodata = 0;
   const double nodata = band->GetNoDataValue(&has_nodata);
-  r.z.resize(north_first.size());
-  for (long j = 0; j < r.ny; ++j)
-    for (long i = 0; i < r.nx; ++i) {
-      double h = north_first[static_cast<std::size_t>((r.ny - 1 - j) * r.nx + i)];
-      if ((has_nodata && h == nodata) || !std::isfinite(h)) {
-        h = NAN;
-        ++r.nodata_cells;
-      }
-      r.z[static_cast<std::size_t>(j * r.nx + i)] = h;
+  for (double& h : r.z)
+    if ((has_nodata && h == nodata) || !std::isfinite(h)) {
+      h = NAN;
+      ++r.nodata_cells;
     }
   SPHFDEM_REQUIRE(input, r.nodata_cells < r.nx * r.ny,
                   what << "every cell " << (window.crop ? "in the window " : "") << "is nodata");

@@ -28,8 +28,15 @@ struct DemRaster {
   long raster_nx = 0, raster_ny = 0;  // the whole raster's size, before the crop
 };
 
+// The most cells read_dem_raster reads (after the crop): 5e7 heights, 400 MB as doubles, e.g.
+// 7000 x 7000 cells, a 7 km square at 1 m or a 35 km square at 5 m, more than a flow's
+// particles can cover. A raster's header can claim any size in a few bytes; a larger read is
+// refused with a clear message (crop, or resample) rather than attempted.
+inline constexpr long max_dem_cells = 50'000'000;
+
 // Throws Error(input) naming the file and the reason: missing, not a raster GDAL reads,
-// rotated, every cell nodata, or a window outside the raster.
+// rotated, non-finite georeferencing, every cell nodata, a window outside the raster, or more
+// than max_dem_cells cells to read.
 DemRaster read_dem_raster(const std::filesystem::path& file, const RasterWindow& window = {});
 
 // Writes a grid of the same layout (x0, y0, dx, dy, nx, ny, z south row first, NaN as nodata,
