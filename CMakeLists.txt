@@ -12,6 +12,13 @@ endif()
 
 option(SPHFDEM_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(SPHFDEM_WERROR "Treat compiler warnings as errors" OFF)
+# libFuzzer harnesses of the input readers (tests/fuzz/, the `fuzz` preset): clang only, since
+# libFuzzer is part of clang's runtime. The replay of their committed corpora is built always.
+option(SPHFDEM_FUZZ "Build the libFuzzer harnesses of the readers (needs clang)" OFF)
+if(SPHFDEM_FUZZ AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "SPHFDEM_FUZZ=ON needs clang (libFuzzer); configure with the fuzz preset "
+                      "(CMAKE_CXX_COMPILER=clang++-14), not ${CMAKE_CXX_COMPILER_ID}")
+endif()
 
 # All binaries land in build/bin so that the documented path build/bin/sphfdem holds.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

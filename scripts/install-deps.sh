@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # Installs the Debian packages sphfdem needs, only those missing. Idempotent; uses nothing but
 # Debian's archive (apt-get). Needs root, or sudo.
+#   bash scripts/install-deps.sh          the packages to build, test and verify
+#   bash scripts/install-deps.sh --fuzz   those, and the fuzzing toolchain (scripts/fuzz.sh)
 set -euo pipefail
 
 packages=(
@@ -17,6 +19,21 @@ packages=(
   gnuplot-nox          # gnuplot: the report's plots (PNG through cairo)
   python3-minimal      # python3: the tables of scripts/bench_compare.sh
 )
+
+# Optional: fuzzing the readers (scripts/fuzz.sh, the `fuzz` preset) needs clang with its
+# libFuzzer and sanitizer runtimes, and clang's OpenMP (the project's CMake requires OpenMP).
+# Not in the default list: building and testing need none of it.
+fuzz_packages=(
+  clang-14             # clang++-14: libFuzzer is part of clang
+  libclang-rt-14-dev   # libFuzzer, ASan and UBSan runtimes
+  libomp-14-dev        # OpenMP for clang (find_package(OpenMP) at configure)
+)
+for arg in "$@"; do
+  case "$arg" in
+    --fuzz) packages+=("${fuzz_packages[@]}") ;;
+    *) echo "[deps] unknown option $arg; allowed: --fuzz" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

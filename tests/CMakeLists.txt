@@ -177,3 +177,6 @@ set_tests_properties(benchmark_dambreak_smoke PROPERTIES LABELS benchmark RUN_SE
 # --- the include rule of solver/ (scripts/check_layering.cmake): arrows point down, no cycles --
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/scripts/check_layering.cmake)
 set_tests_properties(layering PROPERTIES LABELS unit)
+
+# --- unit: the readers' fuzz corpora replayed (tests/fuzz/; the fuzzers themselves with SPHFDEM_FUZZ)
+add_subdirectory(fuzz)
