@@ -42,7 +42,9 @@ for r in "${readers[@]}"; do
   artifacts=build-fuzz/artifacts/$r
   log=build-fuzz/fuzz-$r.log
   mkdir -p "$work" "$artifacts"
-  args=(-max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1
+  # A hang is an input that runs 30 s: libFuzzer's timeout is wall time, and a fuzzer at nice 10
+  # on a busy shared machine waits for the CPU (a 0.5 s CPU input once took 12 s there).
+  args=(-max_total_time="$seconds" -timeout=30 -rss_limit_mb=2048 -print_final_stats=1
         -artifact_prefix="$artifacts/")
   [ -f "tests/fuzz/$r.dict" ] && args+=(-dict="tests/fuzz/$r.dict")
   # FUZZ_RUNS=N also stops a fuzzer after N executions, whichever comes first.
