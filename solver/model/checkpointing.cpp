@@ -170,6 +170,21 @@ std::map<std::string, std::string> snapshot_indices(const StateArchive& a) {
   return out;
 }
 
+void resume_snapshot_writers(const StateArchive& a, SnapshotWriter* snapshots,
+                             std::map<std::string, std::unique_ptr<SnapshotWriter>>& others,
+                             const std::filesystem::path& out_dir) {
+  for (const auto& [name, text] : snapshot_indices(a)) {
+    if (name == "snapshots") {
+      SPHFDEM_REQUIRE(input, snapshots != nullptr, a.source << ": the checkpoint has snapshots; this scene writes none");
+      snapshots->resume(text);
+      continue;
+    }
+    auto& writer = others[name];
+    if (!writer) writer = std::make_unique<SnapshotWriter>(out_dir / name);
+    writer->resume(text);
+  }
+}
+
 void add_checkpoint_record(const RestartPoint* restart, const LoopResult& loop, nlohmann::json& fields) {
   fields["checkpoints_written"] = loop.checkpoints;
   if (restart)

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 
 #include <map>
+#include <memory>
 #include <optional>
 
 #include "io/checkpoint.hpp"
@@ -55,6 +56,12 @@ std::optional<CsvSeriesMark> series_mark(const StateArchive* resume);
 void save_series_mark(StateArchive& archive, const CsvSeriesMark& mark);
 void save_snapshot_indices(StateArchive& archive, const std::map<std::string, const SnapshotWriter*>& writers);
 std::map<std::string, std::string> snapshot_indices(const StateArchive& archive);
+// Continues a run's snapshot series from a checkpoint's indices: the main folder's in
+// `snapshots` (which must exist when the checkpoint has one), the others' in `others` by name
+// (created in out_dir/<name> when missing).
+void resume_snapshot_writers(const StateArchive& archive, SnapshotWriter* snapshots,
+                             std::map<std::string, std::unique_ptr<SnapshotWriter>>& others,
+                             const std::filesystem::path& out_dir);
 
 // run.json's "restart" (the checkpoint continued from, its step and time) and
 // "checkpoints_written" (by this run).

@@ -354,16 +354,7 @@ class StructureStepper final : public SceneStepper {
     save_snapshot_indices(a, writers);
   }
   void restore_outputs(const StateArchive& a) {
-    for (const auto& [name, text] : snapshot_indices(a)) {
-      if (name == "snapshots") {
-        SPHFDEM_REQUIRE(input, snapshots_ != nullptr, a.source << ": the checkpoint has snapshots; this scene writes none");
-        snapshots_->resume(text);
-        continue;
-      }
-      auto& writer = extra_snapshots_[name];
-      if (!writer) writer = std::make_unique<SnapshotWriter>(out_dir_ / name);
-      writer->resume(text);
-    }
+    resume_snapshot_writers(a, snapshots_.get(), extra_snapshots_, out_dir_);
   }
   const Scene& scene_;
   const Model& model_;

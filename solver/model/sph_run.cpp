@@ -142,16 +142,7 @@ class SphSceneStepper final : public SceneStepper {
     stepper_.restore_state(a);
     for (std::size_t k = 0; k < observers_.size(); ++k)
       observers_[k]->restore_state(a, "observer." + std::to_string(k) + ".");
-    for (const auto& [name, text] : snapshot_indices(a)) {
-      if (name == "snapshots") {
-        SPHFDEM_REQUIRE(input, snapshots_ != nullptr, a.source << ": the checkpoint has snapshots; this scene writes none");
-        snapshots_->resume(text);
-        continue;
-      }
-      auto& writer = structure_snapshots_[name];
-      if (!writer) writer = std::make_unique<SnapshotWriter>(out_dir_ / name);
-      writer->resume(text);
-    }
+    resume_snapshot_writers(a, snapshots_.get(), structure_snapshots_, out_dir_);
   }
 
  private:
