@@ -170,6 +170,17 @@ std::map<std::string, std::string> snapshot_indices(const StateArchive& a) {
   return out;
 }
 
+LoopParams loop_params_of(const Scene& scene, const std::filesystem::path& out_dir, const StateArchive* resume) {
+  LoopParams p;
+  p.end_time = scene.run.end_time;
+  p.max_steps = scene.run.max_steps;
+  p.series_interval = scene.output.series_interval;
+  p.snapshot_interval = scene.output.snapshot_interval;
+  p.checkpoints = checkpoint_policy(scene, out_dir);
+  p.resume = resume;
+  return p;
+}
+
 void resume_snapshot_writers(const StateArchive& a, SnapshotWriter* snapshots,
                              std::map<std::string, std::unique_ptr<SnapshotWriter>>& others,
                              const std::filesystem::path& out_dir) {

@@ -59,6 +59,9 @@ std::map<std::string, std::string> snapshot_indices(const StateArchive& archive)
 // Continues a run's snapshot series from a checkpoint's indices: the main folder's in
 // `snapshots` (which must exist when the checkpoint has one), the others' in `others` by name
 // (created in out_dir/<name> when missing).
+// The time loop's parameters from the scene's [run] and [output], with the checkpoint policy
+// and the state to resume from (nullptr for a fresh run).
+LoopParams loop_params_of(const Scene& scene, const std::filesystem::path& out_dir, const StateArchive* resume);
 void resume_snapshot_writers(const StateArchive& archive, SnapshotWriter* snapshots,
                              std::map<std::string, std::unique_ptr<SnapshotWriter>>& others,
                              const std::filesystem::path& out_dir);

@@ -406,13 +406,7 @@ RunSummary run_scene(const Scene& scene, const RunOptions& run_options) {
   const StateArchive* resume = restart ? &restart->checkpoint.state : nullptr;
   StructureStepper stepper(scene, model, options, resume);
   Progress progress(scene.run.end_time, options.log, options.quiet);
-  LoopParams loop_params;
-  loop_params.end_time = scene.run.end_time;
-  loop_params.max_steps = scene.run.max_steps;
-  loop_params.series_interval = scene.output.series_interval;
-  loop_params.snapshot_interval = scene.output.snapshot_interval;
-  loop_params.checkpoints = checkpoint_policy(scene, options.out_dir);
-  loop_params.resume = resume;
+  const LoopParams loop_params = loop_params_of(scene, options.out_dir, resume);
   const LoopResult loop = run_loop(stepper, loop_params, progress);
   stepper.commit_series();
 

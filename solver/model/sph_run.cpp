@@ -250,13 +250,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& run_options) {
   // 3. The time loop (model/run_loop.hpp); a restart restores the state in it.
   SphSceneStepper scene_stepper(scene, sph, stepper, observers, series, options.out_dir);
   Progress progress(scene.run.end_time, options.log, options.quiet);
-  LoopParams loop_params;
-  loop_params.end_time = scene.run.end_time;
-  loop_params.max_steps = scene.run.max_steps;
-  loop_params.series_interval = scene.output.series_interval;
-  loop_params.snapshot_interval = scene.output.snapshot_interval;
-  loop_params.checkpoints = checkpoint_policy(scene, options.out_dir);
-  loop_params.resume = resume;
+  const LoopParams loop_params = loop_params_of(scene, options.out_dir, resume);
   const LoopResult loop = run_loop(scene_stepper, loop_params, progress);
   const double loop_s = loop.stepping_s;
   series.commit();

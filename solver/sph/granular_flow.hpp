@@ -62,6 +62,25 @@ class GranularFlow final : public FlowMaterial {
   double epsilon_, exponent_;
 };
 
+// A pair's deviatoric term (T_i + T_j + (R_i + R_j) f^n) . x (Bui 2008 Eq. 25), T = s / rho^2
+// (work.stress_term), R the artificial stress (ri nullptr: none; rj nullptr: a wall, which has
+// none of its own), fn = (W_ij / W(dp))^n. The one form of momentum.cpp's and wall_reactions.cpp's
+// pair loops.
+inline void soil_pair_traction(const double* ti, const double* tj, const double* ri, const double* rj, double fn,
+                               double dx, double dy, double dz, double out[3]) {
+  double t[6];
+  for (int a = 0; a < 6; ++a) t[a] = ti[a] + tj[a];
+  if (ri) {
+    if (rj)
+      for (int a = 0; a < 6; ++a) t[a] += (ri[a] + rj[a]) * fn;
+    else
+      for (int a = 0; a < 6; ++a) t[a] += ri[a] * fn;
+  }
+  out[0] = t[0] * dx + t[3] * dy + t[4] * dz;
+  out[1] = t[3] * dx + t[1] * dy + t[5] * dz;
+  out[2] = t[4] * dx + t[5] * dy + t[2] * dz;
+}
+
 // The walls' deviator: the Shepard mean of the fluid's within a support (zero where none is),
 // into work.wall_deviator (6 per wall).
 template <class K>

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sph/continuity.hpp"
+#include "sph/granular_flow.hpp"
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
 #include "sph/pair_shear_rate.hpp"
@@ -141,19 +142,12 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
       az_[j] += pfj * dz;
       if (stress) {
         // (s_i / rho_i^2 + s_j / rho_j^2 + (R_i + R_j) f^n) . grad W, Bui et al. 2008 Eq. 25
-        const double* ti = sterm + 6 * i;
-        const double* tj = sterm + 6 * static_cast<long>(j);
-        double t[6];
-        for (int a = 0; a < 6; ++a) t[a] = ti[a] + tj[a];
-        if (artificial) {
-          const double fn = std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n);
-          const double* ri = art + 6 * i;
-          const double* rj = art + 6 * static_cast<long>(j);
-          for (int a = 0; a < 6; ++a) t[a] += (ri[a] + rj[a]) * fn;
-        }
+        const double fn = artificial ? std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n) : 0.0;
+        double tr[3];
+        soil_pair_traction(sterm + 6 * i, sterm + 6 * static_cast<long>(j), artificial ? art + 6 * i : nullptr,
+                           artificial ? art + 6 * static_cast<long>(j) : nullptr, fn, dx, dy, dz, tr);
         const double c = f * gscale;
-        const double tx = (t[0] * dx + t[3] * dy + t[4] * dz) * c, ty = (t[3] * dx + t[1] * dy + t[5] * dz) * c,
-                     tz = (t[4] * dx + t[5] * dy + t[2] * dz) * c;
+        const double tx = tr[0] * c, ty = tr[1] * c, tz = tr[2] * c;
         axi += mj * tx;
         ayi += mj * ty;
         azi += mj * tz;
@@ -237,19 +231,13 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
         azi += pf * dz;
         if (stress) {
           // the wall's deviator is the soil's nearby (granular_flow.cpp); no artificial stress of its own
-          const double* ti = sterm + 6 * i;
-          const double* tw = sterm + 6 * j;
-          double t[6];
-          for (int a = 0; a < 6; ++a) t[a] = ti[a] + tw[a];
-          if (artificial) {
-            const double fn = std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n);
-            const double* ri = art + 6 * i;
-            for (int a = 0; a < 6; ++a) t[a] += ri[a] * fn;
-          }
+          const double fn = artificial ? std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n) : 0.0;
+          double tr[3];
+          soil_pair_traction(sterm + 6 * i, sterm + 6 * j, artificial ? art + 6 * i : nullptr, nullptr, fn, dx, dy, dz, tr);
           const double c = mj * f * gscale;
-          axi += (t[0] * dx + t[3] * dy + t[4] * dz) * c;
-          ayi += (t[3] * dx + t[1] * dy + t[5] * dz) * c;
-          azi += (t[4] * dx + t[5] * dy + t[2] * dz) * c;
+          axi += tr[0] * c;
+          ayi += tr[1] * c;
+          azi += tr[2] * c;
         }
         // A wall carried by a structure hands the pair's reaction to it: the power that reaches
         // the structure, -(its force on i).w_j, is in the structure's energy, so the flow's side

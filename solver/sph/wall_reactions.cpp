@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "sph/granular_flow.hpp"
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
 
@@ -51,18 +52,14 @@ void wall_reactions(const ParticleArrays& P, const NeighbourGrid& fluid_grid_,
       const double pf = -mw * pij * f * P.gradient_scale[j];
       double ax = pf * rx, ay = pf * ry, az = pf * rz;
       if (stress) {
-        const double* tj = sterm + 6 * static_cast<long>(j);
-        const double* tw = sterm + 6 * w;
-        double t[6];
-        for (int a = 0; a < 6; ++a) t[a] = tj[a] + tw[a];
-        if (artificial) {
-          const double fn = std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n);
-          for (int a = 0; a < 6; ++a) t[a] += art[6 * static_cast<long>(j) + a] * fn;
-        }
+        const double fn = artificial ? std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n) : 0.0;
+        double tr[3];
+        soil_pair_traction(sterm + 6 * static_cast<long>(j), sterm + 6 * w,
+                           artificial ? art + 6 * static_cast<long>(j) : nullptr, nullptr, fn, rx, ry, rz, tr);
         const double c = mw * f * P.gradient_scale[j];
-        ax += (t[0] * rx + t[3] * ry + t[4] * rz) * c;
-        ay += (t[3] * rx + t[1] * ry + t[5] * rz) * c;
-        az += (t[4] * rx + t[5] * ry + t[2] * rz) * c;
+        ax += tr[0] * c;
+        ay += tr[1] * c;
+        az += tr[2] * c;
       }
       if (viscous) {
         const double weight =
