@@ -38,6 +38,7 @@ add_library(sphfdem_solver
   sph/pair_schedule.cpp
   sph/momentum.cpp
   sph/wall_reactions.cpp
+  sph/wall_friction.cpp
   sph/sph_system.cpp
   fdem/spring_mass.cpp
   fdem/lumped_bar.cpp

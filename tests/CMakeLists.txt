@@ -15,6 +15,7 @@ add_executable(sphfdem_unit_tests
   test_coupling.cpp
   test_terrain.cpp
   test_granular.cpp
+  test_wall_friction.cpp
   test_checkpoint.cpp
 )
 target_compile_options(sphfdem_unit_tests PRIVATE ${SPHFDEM_WARNINGS})
@@ -152,11 +153,12 @@ find_program(SPHFDEM_PYTHON3 python3 REQUIRED)
 # (restart/structure.toml), a flow striking a structure with boundary particles
 # (restart/coupled.toml), and a Bingham flow on a DEM terrain with implicit viscosity and
 # run-out maps (terrain_block.toml, whose maps are compared too), and a yielding Drucker-Prager
-# soil (restart/soil.toml: stress tensor, its rate and plastic work as state). The bar of the README's quick
+# soil (restart/soil.toml: stress tensor, its rate and plastic work as state), and a soil block
+# sliding on Coulomb walls (soil_on_coulomb_bed.toml: the friction's normals and capacities are state). The bar of the README's quick
 # start is a system without history, too short to kill: there the test checks only that
 # checkpoints change nothing.
 foreach(spec IN ITEMS "restart/inflow;0.06;--refusals" "restart/structure;0.02;" "restart/coupled;0.03;"
-                      "terrain_block;0.01;" "restart/soil;0.03;")
+                      "terrain_block;0.01;" "restart/soil;0.03;" "soil_on_coulomb_bed;0.05;")
   list(GET spec 0 file)
   list(GET spec 1 interval)
   list(GET spec 2 extra)

@@ -73,6 +73,14 @@ TEST(Determinism, SoilIsBitIdenticalOnOneAndTwoThreads) {
       "detsoil");
 }
 
+// A soil block sliding on Coulomb walls (sph/wall_friction.hpp): the friction's normals and
+// stick/slip per particle.
+TEST(Determinism, SoilOnCoulombWallsIsBitIdenticalOnOneAndTwoThreads) {
+  expect_thread_independent(read_scene(source / "tests" / "data" / "soil_on_coulomb_bed.toml", SceneUse::run,
+                                       {"run.end_time=0.1", "output.snapshot_interval=0.1"}),
+                            "coulomb_walls");
+}
+
 TEST(Determinism, FdemStructureIsBitIdenticalOnOneAndTwoThreads) {
   // A bonded Voronoi structure (about 70 blocks, several thousand elements: the element loops
   // run threaded) under gravity.

@@ -153,6 +153,24 @@ const BadCase bad_cases[] = {
      "[sph]\ndp = 0.1\ndensity_diffusion = 0.1\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
      "[[fluid_box]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n",
      9, "density_diffusion", "nothing to diffuse"},
+    // Coulomb walls (sph/wall_friction.hpp): a soil's only; friction on a no-slip wall would do
+    // nothing; a reported force would leave the friction out.
+    {"coulomb_wall_with_a_fluid",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1000\nsound_speed = 10\neos = \"tait\"\n[sph]\ndp = 0.1\n"
+     "[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0.5]\nmax = [0.5, 0.5, 1]\n[[wall_box]]\n"
+     "min = [0, 0, 0]\nmax = [1, 1, 0.3]\nslip = \"coulomb\"\nfriction = 0.5\n",
+     18, "slip", "rheology = \"drucker_prager\""},
+    {"friction_on_a_no_slip_wall",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1500\nrheology = \"drucker_prager\"\nyoungs_modulus = 5e6\n"
+     "[sph]\ndp = 0.1\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0.5]\n"
+     "max = [0.5, 0.5, 1]\n[[wall_box]]\nmin = [0, 0, 0]\nmax = [1, 1, 0.3]\nfriction = 0.5\n",
+     18, "friction", "set slip = \"coulomb\""},
+    {"coulomb_wall_reporting_its_force",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1500\nrheology = \"drucker_prager\"\nyoungs_modulus = 5e6\n"
+     "[sph]\ndp = 0.1\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0.5]\n"
+     "max = [0.5, 0.5, 1]\n[[wall_box]]\nmin = [0, 0, 0]\nmax = [1, 1, 0.3]\nslip = \"coulomb\"\nfriction = 0.5\n"
+     "report_force = true\n",
+     20, "report_force", "leave out the friction"},
     {"fluid_without_sound_speed",
      "[run]\nend_time = 1\n[material]\nreference_density = 1000\n[sph]\ndp = 0.1\n[domain]\nmin = [0, 0, 0]\n"
      "max = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n",

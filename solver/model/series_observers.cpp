@@ -167,6 +167,8 @@ class BudgetObserver final : public SeriesObserver {
     // A soil's plastic work and the dynamic relaxation's damping: only where the scene has them.
     if (sph_.soil()) c.push_back("plastic_dissipation [J]");
     if (sph_.velocity_damping() > 0.0) c.push_back("damping_dissipation [J]");
+    if (sph_.wall_friction()) c.push_back("wall_friction_work [J]");
+    if (sph_.periodic_body_force()) c.push_back("periodic_wrap_energy [J]");
     c.push_back("energy_imbalance [J]");
     c.push_back("energy_scale [J]");
   }
@@ -174,6 +176,9 @@ class BudgetObserver final : public SeriesObserver {
     const SphEnergy E = sph_.energy();
     const std::vector<double> terms = budget_terms(E, r.structure);
     if (state0_.empty()) state0_ = terms;
+    SPHFDEM_REQUIRE(input, state0_.size() == terms.size(),
+                    "the energy budget's start (" << state0_.size() << " terms, from a checkpoint) does not match this build's "
+                    << terms.size() << " terms: restart with the build that wrote the checkpoint");
     double imbalance = 0.0, moved = 0.0;
     for (std::size_t k = 0; k < terms.size(); ++k) {
       imbalance += terms[k] - state0_[k];
@@ -184,6 +189,8 @@ class BudgetObserver final : public SeriesObserver {
                        boundary_, dashpot_, sph_.inflow_work(), sph_.removed_energy()});
     if (sph_.soil()) v.push_back(sph_.plastic_dissipation());
     if (sph_.velocity_damping() > 0.0) v.push_back(damping_);
+    if (sph_.wall_friction()) v.push_back(sph_.wall_frictional_work());
+    if (sph_.periodic_body_force()) v.push_back(sph_.periodic_wrap_energy());
     v.insert(v.end(), {imbalance, scale_});
   }
   void after_step(double dt) override {
@@ -220,7 +227,8 @@ class BudgetObserver final : public SeriesObserver {
     const double friction = sph_.surface_contact() ? sph_.surface_contact()->frictional_work() : 0.0;
     return std::vector<double>{E.kinetic, E.potential, E.internal, E.contact_springs, se[0], se[1], se[2], se[3],
                                -viscous_, -artificial_, -diffusion_, -boundary_, dashpot_, friction, -sph_.inflow_work(),
-                               sph_.removed_energy(), sph_.plastic_dissipation(), damping_};
+                               sph_.removed_energy(), sph_.plastic_dissipation(), damping_, sph_.wall_frictional_work(),
+                               sph_.periodic_wrap_energy()};
   }
   SphSystem& sph_;
   SphEnergy power_before_;
@@ -236,7 +244,7 @@ std::vector<std::unique_ptr<SeriesObserver>> sph_series_observers(SphSystem& sph
   if (sph.surface_contact()) o.push_back(std::make_unique<SurfaceObserver>(sph));
   o.push_back(std::make_unique<WallGroupObserver>(sph));
   if (stepper.structure()) o.push_back(std::make_unique<StructureObserver>(stepper));
-  if (sph.surface_contact()) o.push_back(std::make_unique<BudgetObserver>(sph));
+  if (sph.surface_contact() || sph.wall_friction()) o.push_back(std::make_unique<BudgetObserver>(sph));
   return o;
 }
 

@@ -222,7 +222,7 @@ RunSummary run_sph_scene(const Scene& scene, const RunOptions& run_options) {
                    stepper.carried_particles());
   }
   // The energy budget of a run with contact.
-  sph.track_energy(sph.surface_contact() != nullptr);
+  sph.track_energy(sph.surface_contact() != nullptr || sph.wall_friction());
 
   // 2. Initial rates; the observers of the series, and the outputs.
   stepper.initial_rates();

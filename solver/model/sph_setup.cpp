@@ -80,6 +80,7 @@ void generate(const Scene& scene, const FluidEos& eos, const HeightField* terrai
     lattice(b, dp, [&](double, double, double) { ++count; });
     if (b.report_force)
       s.wall_groups.push_back({b.name.empty() ? "wall_box" + std::to_string(k + 1) : b.name, first, first + count, Vec3::Zero()});
+    if (b.slip == WallSlip::coulomb) s.coulomb_walls.push_back({first, first + count, b.friction});
     first += count;
   }
   // A hydrostatic start: each fluid box at rest under the body force, its pressure rising from

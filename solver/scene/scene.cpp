@@ -269,6 +269,14 @@ SectionBinding<BoxParams> box_binding(const std::string& name, const std::string
     b.boolean("report_force", &BoxParams::report_force, false,
               "write the flow's force on this box's particles to series.csv, as force_<name>_x/y/z [N] (unnamed: "
               "wall_box<k>); off, the reactions are not computed");
+  if (name == "wall_box")
+    b.choice("slip", &BoxParams::slip, {{"no_slip", WallSlip::no_slip}, {"coulomb", WallSlip::coulomb}},
+             WallSlip::no_slip,
+             "no_slip = Adami et al.'s no-slip wall; coulomb = a soil (rheology = \"drucker_prager\") slides on it "
+             "with Coulomb friction: free slip in the stress and velocity mirror, and a tangential force of at "
+             "most friction x the wall's normal reaction against the slip (stick below it)")
+        .real("friction", &BoxParams::friction, "1", Range::closed(0.0, 2.0), 0.0,
+              "with slip = \"coulomb\": the friction coefficient mu between the soil and this box (0: a smooth wall)");
   return b;
 }
 }  // namespace

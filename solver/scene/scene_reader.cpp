@@ -387,6 +387,28 @@ void check_sph(const Scene& s) {
                         << ": with [material] soil_density = \"constant\" (the default) the soil keeps its density, "
                            "so there is nothing to diffuse; remove it, or set soil_density = \"continuity\"");
   }
+  // Coulomb walls (sph/wall_friction.hpp) take a soil's normal reaction for their friction;
+  // the reported force of a box would not hold the friction, which acts in the kicks.
+  for (std::size_t k = 0; k < s.wall_boxes.size(); ++k) {
+    const BoxParams& b = s.wall_boxes[k];
+    const std::string key = "wall_box." + std::to_string(k);
+    if (b.slip == WallSlip::no_slip) {
+      SPHFDEM_REQUIRE(input, b.friction == 0.0,
+                      s.where(key + ".friction") << "[[wall_box]] friction = " << b.friction
+                                                 << " on a no-slip wall does nothing; set slip = \"coulomb\" (a soil), "
+                                                    "or remove friction");
+      continue;
+    }
+    SPHFDEM_REQUIRE(input, m.rheology == RheologyModel::drucker_prager,
+                    s.where(key + ".slip") << "[[wall_box]] slip = \"coulomb\" takes the normal reaction of a soil; "
+                                              "it needs [material] rheology = \"drucker_prager\" (a fluid's walls are "
+                                              "no-slip, or use a [[surface]] with friction)");
+    SPHFDEM_REQUIRE(input, !(b.report_force && b.friction > 0.0),
+                    s.where(key + ".report_force")
+                        << "[[wall_box]] report_force with slip = \"coulomb\" and friction = " << b.friction
+                        << ": the reported force would leave out the friction, which acts in the kicks; report a "
+                           "smooth wall (friction = 0), or use a [[surface]] with friction, whose force holds it");
+  }
   const DomainParams& d = *s.domain;
   const double support = 2.0 * sph.h_over_dp * sph.dp;
   const char* axis = "xyz";

@@ -15,6 +15,7 @@ enum class EosModel { us_up, tait };
 enum class RheologyModel { newtonian, bingham, drucker_prager };
 enum class ConeMatch { plane_strain, outer_cone, inner_cone };  // sph/drucker_prager.hpp
 enum class SoilDensity { constant, continuity };                // sph/granular_flow.hpp
+enum class WallSlip { no_slip, coulomb };                       // sph/wall_friction.hpp
 enum class DensityDiffusionForm { fourtakas, molteni };
 enum class ViscosityIntegration { explicit_kicks, implicit_euler };
 enum class PairViscosity { harmonic, pair_shear_rate };
@@ -81,6 +82,8 @@ struct BoxParams {
   Real3 min{}, max{};
   Real3 velocity{};
   bool report_force = false;  // [[wall_box]]: the flow's force on it goes to the series
+  WallSlip slip = WallSlip::no_slip;  // [[wall_box]]: no-slip (Adami), or free slip with Coulomb friction (a soil)
+  double friction = 0.0;              // [[wall_box]] with slip = "coulomb": mu [1]
 };
 
 // [[inflow]]: particles released through a rectangle following a hydrograph.

@@ -120,6 +120,23 @@ std::size_t GranularFlow::advance_stress(ParticleArrays& P, double dt, double* d
   return yielded;
 }
 
+void reflect_in_plane(const double* n, double* t) {
+  // R t R with R = I - 2 n n^T (n a unit vector; zero: no normal, t unchanged). t: xx, yy, zz,
+  // xy, xz, yz.
+  if (!(n[0] * n[0] + n[1] * n[1] + n[2] * n[2] > 0.0)) return;
+  const double T[3][3] = {{t[0], t[3], t[4]}, {t[3], t[1], t[5]}, {t[4], t[5], t[2]}};
+  double R[3][3], RT[3][3] = {}, out[3][3] = {};
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) R[a][b] = (a == b ? 1.0 : 0.0) - 2.0 * n[a] * n[b];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c) RT[a][b] += R[a][c] * T[c][b];
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b)
+      for (int c = 0; c < 3; ++c) out[a][b] += RT[a][c] * R[c][b];
+  t[0] = out[0][0], t[1] = out[1][1], t[2] = out[2][2], t[3] = out[0][1], t[4] = out[0][2], t[5] = out[1][2];
+}
+
 template <class K>
 void extrapolate_wall_deviator(const ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel,
                                RateWork& work) {
@@ -131,6 +148,8 @@ void extrapolate_wall_deviator(const ParticleArrays& P, const NeighbourGrid& flu
   const double* z = P.z.data();
   const double* s[6];
   for (int a = 0; a < 6; ++a) s[a] = P.material[GranularFlow::stress + a].values.data();
+  const double* coulomb = work.wall_mu.empty() ? nullptr : work.wall_mu.data();  // sph/wall_friction.hpp
+  const double* normal = work.wall_normal.data();
 #pragma omp parallel for schedule(static)
   for (long w = nf; w < n; ++w) {
     if (!fluid_grid.marked_near(x[w], y[w], z[w])) continue;
@@ -142,8 +161,10 @@ void extrapolate_wall_deviator(const ParticleArrays& P, const NeighbourGrid& flu
       for (int a = 0; a < 3; ++a) sum[a] += (s[a][j] - mean) * wgt;
       for (int a = 3; a < 6; ++a) sum[a] += s[a][j] * wgt;
     });
-    if (sw > 0.0)
-      for (int a = 0; a < 6; ++a) out[6 * (w - nf) + a] = sum[a] / sw;
+    if (!(sw > 0.0)) continue;
+    double* o = out + 6 * (w - nf);
+    for (int a = 0; a < 6; ++a) o[a] = sum[a] / sw;
+    if (coulomb && coulomb[w - nf] >= 0.0) reflect_in_plane(normal + 3 * (w - nf), o);
   }
 }
 

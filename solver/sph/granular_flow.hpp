@@ -84,8 +84,14 @@ inline void soil_pair_traction(const double* ti, const double* tj, const double*
   out[2] = t[4] * dx + t[5] * dy + t[2] * dz;
 }
 
+// A symmetric tensor t (xx, yy, zz, xy, xz, yz) mirrored in the plane of unit normal n:
+// R t R, R = I - 2 n n^T. Normal and in-plane components are kept, the shear across the plane
+// changes sign. A zero n leaves t as it is.
+void reflect_in_plane(const double* n, double* t);
+
 // The walls' deviator: the Shepard mean of the fluid's within a support (zero where none is),
-// into work.wall_deviator (6 per wall).
+// into work.wall_deviator (6 per wall); a Coulomb wall (work.wall_mu >= 0, sph/wall_friction.hpp)
+// takes its mirror image in the wall's plane (work.wall_normal), so that it carries no shear.
 template <class K>
 void extrapolate_wall_deviator(const ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel,
                                RateWork& work);

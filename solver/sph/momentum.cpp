@@ -8,6 +8,7 @@
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
 #include "sph/pair_shear_rate.hpp"
+#include "sph/wall_friction.hpp"
 
 namespace sphfdem {
 
@@ -17,7 +18,7 @@ namespace {
 // continuity, the viscous term and its tensor, the budget's powers): with them constants, the
 // compiler drops what a scene does not use from the innermost loop instead of testing it at
 // every pair.
-template <class K, bool fused, bool viscous, bool tensor, bool budget, bool stress = false>
+template <class K, bool fused, bool viscous, bool tensor, bool budget, bool stress = false, bool friction = false>
 MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K& kernel, const RateTerms& terms,
                              const ViscoplasticFlow& material, const ViscousVelocity& viscous_velocity, RateWork& work) {
   const long nf = static_cast<long>(P.fluid);
@@ -59,6 +60,11 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
   const bool artificial = stress && !work.artificial.empty();
   const std::uint8_t* tension = work.tension.data();
   const double art_n = terms.artificial_stress_exponent, inv_wdp = terms.w_dp > 0.0 ? 1.0 / terms.w_dp : 0.0;
+  // Coulomb walls (sph/wall_friction.hpp): mu per wall, and the friction's fields per particle.
+  const double* wall_mu = work.wall_mu.data();
+  double* fr[WallFrictionFields::count] = {};
+  if (friction)
+    for (std::size_t k = 0; k < WallFrictionFields::count; ++k) fr[k] = P.material[terms.friction_field + k].values.data();
   std::uint32_t* visc_col = work.coupling.col.data();
   double* visc_coef = work.coupling.coef.data();
   if (implicit) work.cursor.assign(work.coupling.start.begin(), work.coupling.start.end() - 1);
@@ -94,6 +100,10 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
     double visc_power = 0.0, av_power = 0.0, wall_power = 0.0, ddelta = 0.0;  // energy budget only
     long count = 0;
     double mu_max = 0.0;
+    // Coulomb walls: their pairs' acceleration of i, the same times each wall's mu, the sum
+    // |grad W| x_iw (the normal, from the walls to i) and the walls' velocity by that weight.
+    double fwx = 0.0, fwy = 0.0, fwz = 0.0, mfx = 0.0, mfy = 0.0, mfz = 0.0, nx = 0.0, ny = 0.0, nz = 0.0;
+    double nw = 0.0, wvx = 0.0, wvy = 0.0, wvz = 0.0;
     std::size_t slot = implicit ? cursor[i] : 0;
     // Fluid pairs, each once: i's share here, j's added to its arrays (j sorts after i).
     // always_inline: the pair body is large, and a call per pair costs a fifth of the step.
@@ -241,6 +251,17 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
           axi += tr[0] * c;
           ayi += tr[1] * c;
           azi += tr[2] * c;
+          if (friction) {
+            const double mu = wall_mu[jw];
+            if (mu >= 0.0) {
+              const double px = pf * dx + tr[0] * c, py = pf * dy + tr[1] * c, pz = pf * dz + tr[2] * c;
+              fwx += px, fwy += py, fwz += pz;
+              mfx += mu * px, mfy += mu * py, mfz += mu * pz;
+              const double wgt = -f;  // |grad W| / r
+              nx += wgt * dx, ny += wgt * dy, nz += wgt * dz;
+              nw += wgt, wvx += wgt * P.wx[j], wvy += wgt * P.wy[j], wvz += wgt * P.wz[j];
+            }
+          }
         }
         // A wall carried by a structure hands the pair's reaction to it: the power that reaches
         // the structure, -(its force on i).w_j, is in the structure's energy, so the flow's side
@@ -275,6 +296,15 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
         }
         if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
       });
+    }
+    if (friction) {
+      // mu N / m: the walls' push along the normal; a wall that pulls holds nothing by friction.
+      const double nn = std::sqrt(nx * nx + ny * ny + nz * nz);
+      const double ux = nn > 0.0 ? nx / nn : 0.0, uy = nn > 0.0 ? ny / nn : 0.0, uz = nn > 0.0 ? nz / nn : 0.0;
+      fr[0][i] = ux, fr[1][i] = uy, fr[2][i] = uz;
+      const double along = fwx * ux + fwy * uy + fwz * uz;
+      fr[3][i] = along > 0.0 ? std::max(0.0, mfx * ux + mfy * uy + mfz * uz) : 0.0;
+      fr[4][i] = nw > 0.0 ? wvx / nw : 0.0, fr[5][i] = nw > 0.0 ? wvy / nw : 0.0, fr[6][i] = nw > 0.0 ? wvz / nw : 0.0;
     }
     if (implicit) cursor[i] = slot;
     ax_[i] += axi;
@@ -319,6 +349,9 @@ MomentumResult momentum(ParticleArrays& P, const PairGrids& grids, const K& kern
   if (terms.stress) {
     // A soil: inviscid, with the deviator's term; kernel correction as the scene says (the
     // velocity gradient the stress follows needs the gradient pass anyway).
+    if (terms.wall_friction)
+      return terms.budget ? momentum_pass<K, false, false, false, true, true, true>(P, grids, kernel, terms, material, viscous_velocity, work)
+                          : momentum_pass<K, false, false, false, false, true, true>(P, grids, kernel, terms, material, viscous_velocity, work);
     return terms.budget ? momentum_pass<K, false, false, false, true, true>(P, grids, kernel, terms, material, viscous_velocity, work)
                         : momentum_pass<K, false, false, false, false, true>(P, grids, kernel, terms, material, viscous_velocity, work);
   }

@@ -32,6 +32,8 @@ struct RateTerms {
   bool budget = false;    // per-particle powers of the energy budget
   bool energy = false;    // the EOS depends on the internal energy (Eq. 12 is integrated)
   bool stress = false;    // a soil's stress tensor (sph/granular_flow.hpp): its deviator in momentum
+  bool wall_friction = false;  // a soil beside Coulomb walls (sph/wall_friction.hpp)
+  std::size_t friction_field = 0;  // the index of the friction's first field in P.material
   double artificial_stress_exponent = 0.0;  // n of (W_ij / W(dp))^n; 0: no artificial stress
   double w_dp = 0.0;      // W(dp) [1/m^3]
   double damping = 0.0;   // [sph] velocity_damping [1/s]: a = ... - zeta v (bringing states to rest)
@@ -65,6 +67,9 @@ struct RateWork {
   // on either side skips the weight (W_ij / W(dp))^n, a pow that was a third of a soil's step.
   std::vector<double> stress_term, artificial, wall_deviator;
   std::vector<std::uint8_t> tension;
+  // Coulomb walls (sph/wall_friction.hpp): mu per wall (-1: no-slip), and each Coulomb wall's
+  // normal towards the soil near it (3 per wall; zero for the others and where no soil is near).
+  std::vector<double> wall_mu, wall_normal;
 };
 
 // The velocity the viscous rates see: the step's start velocity with implicit viscosity

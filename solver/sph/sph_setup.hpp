@@ -8,6 +8,7 @@
 #include "sph/flow_params.hpp"
 #include "sph/inflow.hpp"
 #include "sph/particle_arrays.hpp"
+#include "sph/wall_friction.hpp"
 #include "sph/wall_reactions.hpp"
 
 namespace sphfdem {
@@ -18,6 +19,7 @@ struct SphSetup {
   DomainParams domain;
   ParticleArrays particles;             // fluid then walls; ids 0..size-1 in this order
   std::vector<WallGroup> wall_groups;   // walls that report the flow's force (id ranges)
+  std::vector<CoulombWallGroup> coulomb_walls;  // walls a soil slides on with Coulomb friction (id ranges)
   std::vector<ContactSurface> surfaces; // rigid contact surfaces, meshes read (Eq. 8-9)
   std::vector<InflowSource> inflows;    // hydrographs read
   std::size_t capacity = 0;             // particles to make room for: the inflows' releases to the end

@@ -36,6 +36,15 @@ SphSystem::SphSystem(SphSetup setup)
   p_ = std::move(setup.particles);
   flow_->declare_state(p_);
   if (flow_->model() == FlowModel::granular) granular_ = static_cast<const GranularFlow*>(flow_.get());
+  // Coulomb walls (sph/wall_friction.hpp): their fields only when the scene has some.
+  coulomb_walls_ = std::move(setup.coulomb_walls);
+  SPHFDEM_REQUIRE(input, coulomb_walls_.empty() || granular_,
+                  "Coulomb walls take a soil's normal reaction: they need rheology = \"drucker_prager\"");
+  if (!coulomb_walls_.empty()) {
+    const std::vector<MaterialFieldSpec> specs = wall_friction_field_specs();
+    friction_field_ = p_.add_material_field(specs[0]);
+    for (std::size_t k = 1; k < specs.size(); ++k) p_.add_material_field(specs[k]);
+  }
   groups_ = std::move(setup.wall_groups);
   next_id_ = static_cast<std::int64_t>(p_.size());
   inflows_ = std::move(setup.inflows);
@@ -169,6 +178,8 @@ void SphSystem::save_state(StateArchive& a, const std::string& prefix) const {
   a.put_integer(prefix + "pair_evaluations", pairs_);
   a.put_real(prefix + "max_mu", max_mu_);
   a.put_real(prefix + "plastic_dissipated", plastic_dissipated_);  // a soil's (granular_flow.hpp)
+  if (!coulomb_walls_.empty()) a.put_real(prefix + "wall_frictional_work", wall_frictional_work_);
+  a.put_real(prefix + "periodic_wrap_energy", wrap_energy_);
   a.put(prefix + "wall_force", std::span<const double>(wall_force_));
   a.put_raw(prefix + "wall_group", wall_group_);
   std::vector<double> group_force;
@@ -197,6 +208,8 @@ void SphSystem::restore_state(const StateArchive& a, const std::string& prefix) 
   pairs_ = a.integer(prefix + "pair_evaluations");
   max_mu_ = a.real(prefix + "max_mu");
   plastic_dissipated_ = a.real(prefix + "plastic_dissipated");
+  if (!coulomb_walls_.empty()) wall_frictional_work_ = a.real(prefix + "wall_frictional_work");
+  wrap_energy_ = a.real(prefix + "periodic_wrap_energy");
   a.doubles_into(prefix + "wall_force", wall_force_, true);
   a.raw_into(prefix + "wall_group", wall_group_);
   const std::vector<double> group_force = a.doubles(prefix + "group_force");
@@ -271,6 +284,8 @@ RateTerms SphSystem::rate_terms() const {
   // An inviscid material without kernel correction needs no velocity gradient: continuity then
   // runs inside the momentum pass, one neighbour traversal per step, not two.
   t.stress = granular_ != nullptr;
+  t.wall_friction = !coulomb_walls_.empty();
+  t.friction_field = friction_field_;
   t.damping = params_.velocity_damping;
   t.fused = !t.correct && !t.viscous && !t.stress;
   if (granular_ && granular_->artificial_stress() > 0.0) {
@@ -315,7 +330,12 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
     }
   }
   const MirroredVelocity mirrored{start_v_[0].data(), start_v_[1].data(), start_v_[2].data()};
-  extrapolate_walls(P, fluid_grid_, kernel, terms, eos(), start ? &mirrored : nullptr);
+  if (terms.wall_friction) {
+    coulomb_wall_coefficients(P, coulomb_walls_, work_.wall_mu);
+    work_.wall_normal.assign(3 * P.wall, 0.0);
+  }
+  extrapolate_walls(P, fluid_grid_, kernel, terms, eos(), start ? &mirrored : nullptr,
+                    terms.wall_friction ? work_.wall_mu.data() : nullptr, work_.wall_normal.data());
   if (granular_) extrapolate_wall_deviator(P, fluid_grid_, kernel, work_);
   {
     const long n = static_cast<long>(P.size());
@@ -473,6 +493,10 @@ void SphSystem::kick(double dt, double t) {
   if (tally) inflow_work_ += pairwise_sum(guide_work_);
   // A soil's stress advances with the same kicks as its density, then returns to the cone.
   if (granular_) granular_->advance_stress(P, dt, &plastic_dissipated_);
+  // Coulomb walls' friction, from the last rates' normal reactions (sph/wall_friction.hpp).
+  if (!coulomb_walls_.empty())
+    wall_frictional_work_ += apply_wall_friction(P, friction_field_, dt, guided ? P.guided_until.data() : nullptr, t,
+                                                 friction_scratch_);
   if (contact_)
     contact_->friction(P.fluid, dt, P.mass.data(), P.vx.data(), P.vy.data(), P.vz.data(),
                        guided ? P.guided_until.data() : nullptr, t);
@@ -505,6 +529,13 @@ void SphSystem::predict(double dt, double t) {
     P.rho[i] += dt * P.drho[i];
     if (energy) mid_[4][i] = P.e[i], P.e[i] += dt * P.de[i];
   }
+  // The Coulomb walls' friction belongs to the kick that predict stands in for: without it a
+  // particle the friction holds would be predicted to move at dt a, and the rates (the stress a
+  // soil advances with) would see the stuck particles creep with their neighbours. A block held
+  // below its friction angle crept at 0.4 mm/s that way (tests/test_wall_friction.cpp). Its work
+  // is not booked: unpredict restores the velocities, and the kick that follows books its own.
+  if (!coulomb_walls_.empty())
+    (void)apply_wall_friction(P, friction_field_, dt, guided ? P.guided_until.data() : nullptr, t, friction_scratch_);
 }
 
 void SphSystem::mark_step_start() {
@@ -551,9 +582,21 @@ void SphSystem::drift(double dt) {
     }
     return y;
   };
+  // A particle wrapped along a periodic axis that the body force has a component on jumps in
+  // potential energy by m g_a L: the budget books that jump (periodic_wrap_energy), so that its
+  // potential stays continuous.
+  bool book_wrap = false;
+  for (int a = 0; a < 3; ++a) book_wrap = book_wrap || (budget_ && per[a] && body_[a] != 0.0);
+  if (book_wrap) wrap_scratch_.assign(static_cast<std::size_t>(nf), 0.0);
+  double* wrap = wrap_scratch_.data();
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < nf; ++i)
-    for (int a = 0; a < 3; ++a) pos[a][i] = moved(a, pos[a][i], vel[a][i]);
+    for (int a = 0; a < 3; ++a) {
+      const double y = moved(a, pos[a][i], vel[a][i]);
+      if (book_wrap && per[a]) wrap[i] += P.mass[i] * body_[a] * (y - (pos[a][i] + dt * vel[a][i]));
+      pos[a][i] = y;
+    }
+  if (book_wrap) wrap_energy_ += pairwise_sum(wrap_scratch_);
   // Wall particles move with their prescribed velocity (a piston, a moving plate); walls at
   // rest stay exactly where they are.
   const double* wv[3] = {P.wx.data(), P.wy.data(), P.wz.data()};

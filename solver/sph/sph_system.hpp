@@ -28,6 +28,7 @@
 #include "sph/particle_arrays.hpp"
 #include "sph/rate_terms.hpp"
 #include "sph/sph_setup.hpp"
+#include "sph/wall_friction.hpp"
 #include "sph/wall_reactions.hpp"
 #include "time/mechanical_system.hpp"
 
@@ -120,6 +121,19 @@ class SphSystem {
   // A soil's plastic work so far [J] (0 for other materials).
   double plastic_dissipation() const { return plastic_dissipated_; }
   bool soil() const { return granular_ != nullptr; }
+  // Coulomb walls (sph/wall_friction.hpp): whether the scene has any, and the kinetic energy their
+  // friction has taken so far [J] (a dissipation, beside the surfaces' E_f).
+  bool wall_friction() const { return !coulomb_walls_.empty(); }
+  double wall_frictional_work() const { return wall_frictional_work_; }
+  // With track_energy: the potential energy that particles wrapped along a periodic axis with a
+  // body force on it have jumped by, summed with the opposite sign (sum m g_a (x_after - x_before)
+  // of the wraps) [J]. Potential plus this is continuous. Zero where no such axis is.
+  double periodic_wrap_energy() const { return wrap_energy_; }
+  bool periodic_body_force() const {
+    bool any = false;
+    for (int a = 0; a < 3; ++a) any = any || (domain_.periodic[a] && body_[a] != 0.0);
+    return any;
+  }
   double velocity_damping() const { return params_.velocity_damping; }  // [1/s]
   bool energy_equation() const { return energy_; }
   long long pair_evaluations() const { return pairs_; }
@@ -232,6 +246,12 @@ class SphSystem {
   double max_mu_ = 0.0;
   const GranularFlow* granular_ = nullptr;  // the material, when it is a soil (sph/granular_flow.hpp)
   double plastic_dissipated_ = 0.0;        // [J] so far, summed over the kicks
+  std::vector<CoulombWallGroup> coulomb_walls_;  // empty: every wall is no-slip
+  std::size_t friction_field_ = 0;               // the friction's first field in p_.material
+  double wall_frictional_work_ = 0.0;            // [J] so far, summed over the kicks
+  std::vector<double> friction_scratch_;
+  double wrap_energy_ = 0.0;  // see periodic_wrap_energy
+  std::vector<double> wrap_scratch_;
   std::unique_ptr<ParticleSurfaceContact> contact_;
   bool budget_ = false;
   double inflow_work_ = 0.0;

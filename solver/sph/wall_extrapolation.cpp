@@ -9,7 +9,8 @@ namespace sphfdem {
 
 template <class K>
 void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid_, const K& kernel,
-                       const RateTerms& terms, const FluidEos& eos_, const MirroredVelocity* start_velocity) {
+                       const RateTerms& terms, const FluidEos& eos_, const MirroredVelocity* start_velocity,
+                       const double* wall_mu, double* wall_normal) {
   const long nf = static_cast<long>(P.fluid), n = static_cast<long>(P.size());
   const double* x = P.x.data();
   const double* y = P.y.data();
@@ -31,9 +32,12 @@ void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid_, cons
       continue;
     }
     double sw = 0.0, svx = 0.0, svy = 0.0, svz = 0.0, sp = 0.0, srho_r = 0.0, s0x = 0.0, s0y = 0.0, s0z = 0.0;
+    double cx = 0.0, cy = 0.0, cz = 0.0;  // a Coulomb wall's sum W (x_j - x_w): towards the fluid
+    const bool coulomb = wall_mu && wall_mu[w - nf] >= 0.0;
     fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
       const double wgt = kernel.w(std::sqrt(r2));
       sw += wgt;
+      if (coulomb) cx -= wgt * dx, cy -= wgt * dy, cz -= wgt * dz;
       svx += P.vx[j] * wgt, svy += P.vy[j] * wgt, svz += P.vz[j] * wgt;
       if (start) s0x += svx_all[j] * wgt, s0y += svy_all[j] * wgt, s0z += svz_all[j] * wgt;
       sp += P.p[j] * wgt;
@@ -50,6 +54,19 @@ void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid_, cons
         svy_all[w] = 2.0 * P.wy[w] - s0y / sw;
         svz_all[w] = 2.0 * P.wz[w] - s0z / sw;
       }
+      const double cn = std::sqrt(cx * cx + cy * cy + cz * cz);
+      if (coulomb && cn > 0.0) {
+        // Free slip: the fluid's tangential velocity, its normal velocity mirrored about the wall's.
+        const double n[3] = {cx / cn, cy / cn, cz / cn};
+        double* out = wall_normal + 3 * (w - nf);
+        out[0] = n[0], out[1] = n[1], out[2] = n[2];
+        auto slip = [&](double& vx, double& vy, double& vz, double mx, double my, double mz) {
+          const double vn = (mx - P.wx[w]) * n[0] + (my - P.wy[w]) * n[1] + (mz - P.wz[w]) * n[2];
+          vx = mx - 2.0 * vn * n[0], vy = my - 2.0 * vn * n[1], vz = mz - 2.0 * vn * n[2];
+        };
+        slip(P.vx[w], P.vy[w], P.vz[w], svx / sw, svy / sw, svz / sw);
+        if (start) slip(svx_all[w], svy_all[w], svz_all[w], s0x / sw, s0y / sw, s0z / sw);
+      }
     } else {
       P.p[w] = background;
       P.vx[w] = P.wx[w], P.vy[w] = P.wy[w], P.vz[w] = P.wz[w];
@@ -60,8 +77,8 @@ void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid_, cons
 }
 
 template void extrapolate_walls(ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&,
-                                const RateTerms&, const FluidEos&, const MirroredVelocity*);
+                                const RateTerms&, const FluidEos&, const MirroredVelocity*, const double*, double*);
 template void extrapolate_walls(ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&,
-                                const RateTerms&, const FluidEos&, const MirroredVelocity*);
+                                const RateTerms&, const FluidEos&, const MirroredVelocity*, const double*, double*);
 
 }  // namespace sphfdem

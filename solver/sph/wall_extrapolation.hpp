@@ -15,6 +15,9 @@ namespace sphfdem {
 // Extrapolates every wall particle (indices fluid..size-1). `fluid_grid` holds the fluid alone,
 // every particle marked (walls far from any fluid are skipped). With start != nullptr (implicit viscosity),
 // the walls mirror the fluid's start velocity too, into start->[xyz][w] for the viscous rates.
+// With wall_mu != nullptr (Coulomb walls, sph/wall_friction.hpp), a wall of mu >= 0 mirrors
+// free-slip instead, v_w = v - 2 ((v - w_w) . n) n about its normal n (the direction to the
+// fluid near it, weighted by W), which goes into wall_normal (3 per wall).
 struct MirroredVelocity {
   double* x;
   double* y;
@@ -22,6 +25,7 @@ struct MirroredVelocity {
 };
 template <class K>
 void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel,
-                       const RateTerms& terms, const FluidEos& eos, const MirroredVelocity* start);
+                       const RateTerms& terms, const FluidEos& eos, const MirroredVelocity* start,
+                       const double* wall_mu = nullptr, double* wall_normal = nullptr);
 
 }  // namespace sphfdem
