@@ -6,7 +6,13 @@
 
 #include <cmath>
 
+#include <filesystem>
+
+#include "io/hdf5_snapshot.hpp"
+#include "model/model.hpp"
+#include "scene/scene.hpp"
 #include "sph/drucker_prager.hpp"
+#include "test_support.hpp"
 
 namespace sphfdem {
 namespace {
@@ -141,6 +147,70 @@ TEST(ArtificialStress, ActsOnTensilePrincipalStressesOnly) {
   EXPECT_NEAR(r[1], rt / 2, 1e-12);
   EXPECT_NEAR(r[3], rt / 2, 1e-12);
   EXPECT_NEAR(r[2], 0.0, 1e-12);
+}
+
+// [sph] hydrostatic_start with a soil: the geostatic state, sigma_zz = -rho0 g depth and the
+// lateral stresses K0 = nu / (1 - nu) of it (the oedometer's layer: c = 5 kPa keeps it inside the
+// cone), in the snapshot at t = 0.
+TEST(GeostaticStart, ASoilStartsUnderItsOwnWeightAtRest) {
+  const test::TempDir dir("geostatic");
+  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "verification/granular_closed_forms/oedometer.toml",
+                                 SceneUse::run,
+                                 {"sph.hydrostatic_start=true", "run.end_time=0.001",
+                                  "output.snapshot_interval=0.001"});
+  RunOptions o;
+  o.quiet = true;
+  o.threads = 1;
+  o.out_dir = dir / "run";
+  (void)run_scene(scene, o);
+  const auto first = o.out_dir / "snapshots" / "snap_00000000.h5";
+  const auto x = read_hdf5_dataset(first, "/nodes/position").values;
+  const auto sxx = read_hdf5_dataset(first, "/nodes/stress_xx").values;
+  const auto szz = read_hdf5_dataset(first, "/nodes/stress_zz").values;
+  const auto sxz = read_hdf5_dataset(first, "/nodes/stress_xz").values;
+  const double rho0 = scene.material->reference_density, k0 = 0.3 / 0.7;
+  long soil = 0;
+  for (std::size_t i = 0; i < szz.size(); ++i) {
+    const double z = x[3 * i + 2];
+    if (z < 0.0) continue;  // the floor's particles
+    ++soil;
+    const double expected = -rho0 * 9.81 * (1.0 - z);
+    EXPECT_NEAR(szz[i], expected, 1e-9 * std::fabs(expected)) << z;
+    EXPECT_NEAR(sxx[i], k0 * expected, 1e-9 * std::fabs(expected)) << z;
+    EXPECT_EQ(sxz[i], 0.0);
+  }
+  EXPECT_EQ(soil, 8 * 8 * 20);
+}
+
+// [[wall_box]] start_time: the box stands still until then, and moves at its velocity from the
+// first step that starts at or after it.
+TEST(WallStartTime, AWallMovesOnlyFromItsStartTime) {
+  const test::TempDir dir("wall_start");
+  const Scene scene =
+      read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "verification/granular_closed_forms/rankine_active.toml",
+                 SceneUse::run, {"run.end_time=0.35", "output.snapshot_interval=0.35"});
+  RunOptions o;
+  o.quiet = true;
+  o.threads = 1;
+  o.out_dir = dir / "run";
+  const RunSummary run = run_scene(scene, o);
+  const BoxParams& front = scene.wall_boxes[2];
+  const auto last = o.out_dir / "snapshots" / ("snap_" + [&] {
+    char b[16];
+    std::snprintf(b, sizeof b, "%08ld", run.steps);
+    return std::string(b);
+  }() + ".h5");
+  const auto x = read_hdf5_dataset(last, "/nodes/position").values;
+  // The front box's particles sit from x = 0.21 (its first column) on; the soil ends at 0.19.
+  double lowest = INFINITY;
+  for (std::size_t i = 0; 3 * i < x.size(); ++i)
+    if (x[3 * i] > 0.2 && x[3 * i + 2] > 0.0) lowest = std::min(lowest, x[3 * i]);
+  const double moved = lowest - (front.min[0] + 0.5 * scene.sph->dp);
+  const double expected = (scene.run.end_time - front.start_time) * front.velocity[0];
+  EXPECT_GT(moved, 0.0);
+  // Within a step of motion: it starts with the first step at or after start_time.
+  EXPECT_NEAR(moved, expected, 2e-4 * front.velocity[0] + 1e-12);
+  EXPECT_LE(moved, expected + 1e-12);
 }
 
 }  // namespace

@@ -72,6 +72,11 @@ class ParticleSurfaceContact {
   // guided_until may be null.
   void friction(std::size_t n, double dt, const double* mass, double* vx, double* vy, double* vz,
                 const double* guided_until = nullptr, double t = 0.0);
+  // The same stick/slip on velocities alone, for SphSystem::predict (the kick it stands in for
+  // has friction; a particle the friction holds would otherwise be predicted to move at dt a).
+  // Books nothing: no work, no impulse, no record changes.
+  void predict_friction(std::size_t n, double dt, const double* mass, double* vx, double* vy, double* vz,
+                        const double* guided_until = nullptr, double t = 0.0) const;
   // Starts a step: the friction impulse of the kicks from here on is what surface_force
   // reports (see there). Changes no particle.
   void begin_step();

@@ -82,6 +82,7 @@ double CoupledStepper::next_step() const {
 
 std::string CoupledStepper::step(double t, double dt, double t_next) {
   SphSystem& sph = sph_;
+  sph.start_walls(t);
   sph.mark_step_start();
   sph.kick(0.5 * dt, t + 0.5 * dt);
   if (structure_) contact_kick(0.5 * dt);

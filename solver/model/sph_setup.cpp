@@ -53,8 +53,15 @@ void generate(const Scene& scene, const FluidEos& eos, const HeightField* terrai
       box_of.push_back(k);
     });
   }
-  for (const auto& b : scene.wall_boxes)
-    lattice(b, dp, [&](double x, double y, double z) { wall.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]}); });
+  for (const auto& b : scene.wall_boxes) {
+    const bool delayed = b.start_time > 0.0;  // at rest until then (SphSystem::start_walls)
+    lattice(b, dp, [&](double x, double y, double z) {
+      if (delayed)
+        wall.push_back({x, y, z, 0.0, 0.0, 0.0});
+      else
+        wall.push_back({x, y, z, b.velocity[0], b.velocity[1], b.velocity[2]});
+    });
+  }
   SPHFDEM_REQUIRE(input, !fluid.empty() || !scene.inflows.empty(),
                   scene.where("fluid_box.0") << "the [[fluid_box]] sections hold no particle");
   SPHFDEM_REQUIRE(input, fluid.size() + wall.size() < (1ull << 31),
@@ -81,6 +88,7 @@ void generate(const Scene& scene, const FluidEos& eos, const HeightField* terrai
     if (b.report_force)
       s.wall_groups.push_back({b.name.empty() ? "wall_box" + std::to_string(k + 1) : b.name, first, first + count, Vec3::Zero()});
     if (b.slip == WallSlip::coulomb) s.coulomb_walls.push_back({first, first + count, b.friction});
+    if (b.start_time > 0.0) s.delayed_walls.push_back({first, first + count, b.velocity, b.start_time});
     first += count;
   }
   // A hydrostatic start: each fluid box at rest under the body force, its pressure rising from
@@ -98,8 +106,14 @@ void generate(const Scene& scene, const FluidEos& eos, const HeightField* terrai
         level[k] = std::max(level[k], up.dot(corner));
       }
     }
+    const bool soil = s.material.rheology == RheologyModel::drucker_prager;
     for (std::size_t i = 0; i < P.fluid; ++i) {
       const double depth = level[box_of[i]] - up.dot(Vec3(P.x[i], P.y[i], P.z[i]));
+      // A soil keeps its volume dp^3 at rho0 (soil_density = "constant"); its weight is in its stress.
+      if (soil) {
+        s.geostatic_depth.push_back(std::max(0.0, depth));
+        continue;
+      }
       P.rho[i] = eos.density_from_pressure(rho0 * g.norm() * std::max(0.0, depth));
       P.mass[i] = P.rho[i] * dp * dp * dp;
     }

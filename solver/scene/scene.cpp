@@ -238,7 +238,9 @@ const SectionBinding<SphParams>& sph_binding() {
                  "water would otherwise pull on it")
         .boolean("hydrostatic_start", &SphParams::hydrostatic_start, false,
                  "start every [[fluid_box]] at hydrostatic pressure under body_acceleration (zero at its top), "
-                 "densities from the EOS, instead of at rest density");
+                 "densities from the EOS, instead of at rest density; a soil (rheology = \"drucker_prager\") starts "
+                 "in the geostatic state instead: sigma_v = -rho0 |g| depth along g, the lateral stresses nu / (1 - nu) "
+                 "of it (the elastic at-rest ratio K0), no shear, returned to the cone where that lies outside it");
     return b;
   }();
   return binding;
@@ -276,7 +278,10 @@ SectionBinding<BoxParams> box_binding(const std::string& name, const std::string
              "with Coulomb friction: free slip in the stress and velocity mirror, and a tangential force of at "
              "most friction x the wall's normal reaction against the slip (stick below it)")
         .real("friction", &BoxParams::friction, "1", Range::closed(0.0, 2.0), 0.0,
-              "with slip = \"coulomb\": the friction coefficient mu between the soil and this box (0: a smooth wall)");
+              "with slip = \"coulomb\": the friction coefficient mu between the soil and this box (0: a smooth wall)")
+        .real("start_time", &BoxParams::start_time, "s", Range::non_negative(), 0.0,
+              "a moving box is at rest until this time, then moves at velocity (from the first step that starts "
+              "at or after it): a wall that lets the material settle first");
   return b;
 }
 }  // namespace

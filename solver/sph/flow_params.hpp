@@ -84,6 +84,7 @@ struct BoxParams {
   bool report_force = false;  // [[wall_box]]: the flow's force on it goes to the series
   WallSlip slip = WallSlip::no_slip;  // [[wall_box]]: no-slip (Adami), or free slip with Coulomb friction (a soil)
   double friction = 0.0;              // [[wall_box]] with slip = "coulomb": mu [1]
+  double start_time = 0.0;            // [[wall_box]]: at rest before this time, then at `velocity` [s]
 };
 
 // [[inflow]]: particles released through a rectangle following a hydrograph.

@@ -38,6 +38,9 @@ SphSystem::SphSystem(SphSetup setup)
   if (flow_->model() == FlowModel::granular) granular_ = static_cast<const GranularFlow*>(flow_.get());
   // Coulomb walls (sph/wall_friction.hpp): their fields only when the scene has some.
   coulomb_walls_ = std::move(setup.coulomb_walls);
+  delayed_walls_ = std::move(setup.delayed_walls);
+  if (granular_ && !setup.geostatic_depth.empty()) set_geostatic_stress(setup.geostatic_depth);
+  walls_started_.assign(delayed_walls_.size(), 0);
   SPHFDEM_REQUIRE(input, coulomb_walls_.empty() || granular_,
                   "Coulomb walls take a soil's normal reaction: they need rheology = \"drucker_prager\"");
   if (!coulomb_walls_.empty()) {
@@ -529,7 +532,7 @@ void SphSystem::predict(double dt, double t) {
     P.rho[i] += dt * P.drho[i];
     if (energy) mid_[4][i] = P.e[i], P.e[i] += dt * P.de[i];
   }
-  // The Coulomb walls' friction belongs to the kick that predict stands in for: without it a
+  // Friction belongs to the kick that predict stands in for: without it a
   // particle the friction holds would be predicted to move at dt a, and the rates (the stress a
   // soil advances with) would see the stuck particles creep with their neighbours. A block held
   // below its friction angle crept at 0.4 mm/s that way (tests/test_wall_friction.cpp). Its work
@@ -563,6 +566,37 @@ void SphSystem::unpredict() {
     if (energy) P.e[i] = mid_[4][i];
   }
   start_valid_ = false;
+}
+
+void SphSystem::set_geostatic_stress(const std::vector<double>& depth) {
+  ParticleArrays& P = p_;
+  const double gn = std::sqrt(body_[0] * body_[0] + body_[1] * body_[1] + body_[2] * body_[2]);
+  if (!(gn > 0.0)) return;
+  const double u[3] = {body_[0] / gn, body_[1] / gn, body_[2] / gn};
+  const double k0 = material_.poisson_ratio / (1.0 - material_.poisson_ratio);
+  const double rho0 = eos().reference_density();
+  const int pairs[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  for (std::size_t i = 0; i < P.fluid && i < depth.size(); ++i) {
+    const double sv = -rho0 * gn * depth[i];  // compression negative
+    double sigma[6];
+    for (int a = 0; a < 6; ++a) {
+      const int r = pairs[a][0], c = pairs[a][1];
+      sigma[a] = sv * (k0 * ((r == c ? 1.0 : 0.0) - u[r] * u[c]) + u[r] * u[c]);
+    }
+    (void)granular_->law().return_to_cone(sigma);
+    for (int a = 0; a < 6; ++a) P.material[GranularFlow::stress + a].values[i] = sigma[a];
+  }
+}
+
+void SphSystem::start_walls(double t) {
+  ParticleArrays& P = p_;
+  for (std::size_t k = 0; k < delayed_walls_.size(); ++k) {
+    const SphSetup::DelayedWalls& d = delayed_walls_[k];
+    if (walls_started_[k] || t < d.start_time) continue;
+    walls_started_[k] = 1;
+    for (std::size_t w = P.fluid; w < P.size(); ++w)
+      if (P.id[w] >= d.id_begin && P.id[w] < d.id_end) P.wx[w] = d.velocity[0], P.wy[w] = d.velocity[1], P.wz[w] = d.velocity[2];
+  }
 }
 
 void SphSystem::drift(double dt) {

@@ -77,6 +77,9 @@ class SphSystem {
   // the release velocity regardless of forces, t being the time the kick ends at.
   void kick(double dt, double t);
   void drift(double dt);  // x += dt v (fluid), wrapped on periodic axes
+  // Wall boxes with a start time ([[wall_box]] start_time) take their velocity from the first
+  // step that starts at or after it (call at the top of each step; a no-op without such boxes).
+  void start_walls(double t);
   // Kick-drift-kick evaluates the second kick's rates after the drift, where the velocity and
   // density are still those of mid-step: predict() moves them on to the step's end with the last
   // rates (v += dt a, rho += dt drho; guided particles keep their velocity) and keeps the
@@ -192,6 +195,9 @@ class SphSystem {
 
  private:
   template <class K> void mirror_weights(const K& kernel);
+  // A soil's geostatic start: sigma = -rho0 |g| depth (K0 (I - u u) + u u), u = g / |g|, K0 = nu / (1 - nu),
+  // returned to the cone (a cohesionless K0 state can lie outside it).
+  void set_geostatic_stress(const std::vector<double>& depth);
   const FluidEos& eos() const { return flow_->eos(); }
   // Fluid particle i's share of the energy terms [J]: 1/2 m v^2, -m g.x, m u(rho, e).
   double kinetic_energy(std::size_t i) const {
@@ -247,6 +253,8 @@ class SphSystem {
   const GranularFlow* granular_ = nullptr;  // the material, when it is a soil (sph/granular_flow.hpp)
   double plastic_dissipated_ = 0.0;        // [J] so far, summed over the kicks
   std::vector<CoulombWallGroup> coulomb_walls_;  // empty: every wall is no-slip
+  std::vector<SphSetup::DelayedWalls> delayed_walls_;
+  std::vector<char> walls_started_;  // per delayed box; reset by a restart (setting them again is harmless)
   std::size_t friction_field_ = 0;               // the friction's first field in p_.material
   double wall_frictional_work_ = 0.0;            // [J] so far, summed over the kicks
   std::vector<double> friction_scratch_;

@@ -6,8 +6,10 @@
 //  - the lateral stress ratio K0 = sigma_xx / sigma_zz = nu / (1 - nu) (gate 2 %, issue 17);
 //  - its weight: sigma_zz(z) = -rho g (H - z) through the depth (gate 2 % in L2 over the
 //    interior), and the floor's force rho g H A (gate 1 %),
-// at two resolutions (10 and 20 rows), the gates on the finer. The extended part (verify
-// --extended) measures the column collapse against Lube et al. 2005, not yet a gate. See README.md.
+// at two resolutions (10 and 20 rows), the gates on the finer. Then Rankine's active pressure
+// on a smooth wall moving away (gate 5 % at 20 rows) and an infinite tilted layer at rest below
+// the limit of its at-rest state and flowing above it. The extended part (verify --extended)
+// measures the column collapse against Lube et al. 2005, not yet a gate. See README.md.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -91,6 +93,84 @@ OedometerRun run_oedometer(const CaseContext& ctx, double dp, double nu) {
   return r;
 }
 
+// Rankine's active earth pressure (rankine_active.toml, README): the front wall's force per unit
+// width against 1/2 K_a gamma H^2, K_a = (1 - sin phi) / (1 + sin phi), at `rows` particles over H.
+constexpr double rankine_h = 0.2;  // m: the soil's depth (and length)
+struct RankineRun {
+  int rows = 0;
+  double dp = 0.0, force = 0.0, at_rest = 0.0, expected = 0.0, width = 0.0, wall_s = 0.0;
+  long steps = 0, particles = 0;
+  int threads = 0;
+  std::string hash;
+  std::vector<std::vector<double>> series;  // t, the wall's displacement, force / (1/2 gamma H^2 B)
+};
+
+RankineRun run_rankine(const CaseContext& ctx, int rows) {
+  const double dp = rankine_h / rows, width = 8.0 * dp, h = rankine_h;
+  const SceneOverrides o = {"sph.dp=" + toml_number(dp),
+                            "domain.max=" + toml_vec3(0.4, width, 0.3),
+                            "fluid_box.0.max=" + toml_vec3(h, width, h),
+                            "wall_box.0.min=" + toml_vec3(-3.0 * dp, 0.0, -3.0 * dp),
+                            "wall_box.0.max=" + toml_vec3(0.32, width, 0.0),
+                            "wall_box.1.min=" + toml_vec3(-3.0 * dp, 0.0, 0.0),
+                            "wall_box.1.max=" + toml_vec3(0.0, width, h + 0.06),
+                            "wall_box.2.min=" + toml_vec3(h, 0.0, 0.0),
+                            "wall_box.2.max=" + toml_vec3(h + 3.0 * dp, width, h + 0.06)};
+  const Scene scene = read_scene(ctx.case_dir / "rankine_active.toml", SceneUse::run, o);
+  const RunSummary run = run_scene(scene, case_run_options(ctx, ctx.report_dir / "runs" / ("rankine_rows" + std::to_string(rows))));
+  RankineRun r;
+  r.rows = rows, r.dp = dp, r.width = width, r.wall_s = run.wall_s, r.steps = run.steps, r.threads = run.threads;
+  r.hash = run.state_hash, r.particles = static_cast<long>(run.record["fluid_particles"].get<double>());
+  const double phi = scene.material->friction_angle * M_PI / 180.0, gamma = scene.material->reference_density * g;
+  const double ka = (1.0 - std::sin(phi)) / (1.0 + std::sin(phi)), thrust = 0.5 * gamma * h * h * width;
+  r.expected = ka * thrust;
+  const BoxParams& front = scene.wall_boxes[2];
+  const CsvTable s = read_csv(run.out_dir / "series.csv");
+  const auto t = s.values("time [s]"), f = s.values("force_front_x [N]");
+  double end_sum = 0.0, rest_sum = 0.0;
+  long end_n = 0, rest_n = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    // The wall's force on the soil is minus the soil's on it: force_front_x is the soil's push.
+    if (t[k] >= scene.run.end_time - 0.1) end_sum += f[k], ++end_n;
+    if (t[k] >= front.start_time - 0.1 && t[k] < front.start_time) rest_sum += f[k], ++rest_n;
+    r.series.push_back({t[k], std::max(0.0, t[k] - front.start_time) * front.velocity[0] * 1e3, f[k] / thrust});
+  }
+  r.force = end_sum / std::max(end_n, 1L), r.at_rest = rest_sum / std::max(rest_n, 1L) / thrust;
+  return r;
+}
+
+// The infinite tilted layer (tilted_layer.toml, README): gravity tilted by theta; the layer's
+// displacement down the slope over [0.5, 1] s from the series' mean velocity.
+struct TiltedRun {
+  double theta = 0.0, dp = 0.0, displacement = 0.0, end_speed = 0.0, wall_s = 0.0;
+  int rows = 0;
+  long steps = 0;
+  std::string hash;
+};
+
+TiltedRun run_tilted(const CaseContext& ctx, double theta_deg, int rows) {
+  const double layer = 0.5, dp = layer / rows, width = 8.0 * dp, th = theta_deg * M_PI / 180.0;
+  const SceneOverrides o = {"sph.dp=" + toml_number(dp),
+                            "sph.body_acceleration=" + toml_vec3(g * std::sin(th), 0.0, -g * std::cos(th)),
+                            "domain.min=" + toml_vec3(0.0, 0.0, -4.0 * dp),
+                            "domain.max=" + toml_vec3(width, width, layer + 0.3),
+                            "fluid_box.0.max=" + toml_vec3(width, width, layer),
+                            "wall_box.0.min=" + toml_vec3(0.0, 0.0, -3.0 * dp),
+                            "wall_box.0.max=" + toml_vec3(width, width, 0.0)};
+  const Scene scene = read_scene(ctx.case_dir / "tilted_layer.toml", SceneUse::run, o);
+  char label[48];
+  std::snprintf(label, sizeof label, "tilted_%gdeg_rows%d", theta_deg, rows);
+  const RunSummary run = run_scene(scene, case_run_options(ctx, ctx.report_dir / "runs" / label));
+  TiltedRun r;
+  r.theta = theta_deg, r.dp = dp, r.rows = rows, r.wall_s = run.wall_s, r.steps = run.steps, r.hash = run.state_hash;
+  const CsvTable s = read_csv(run.out_dir / "series.csv");
+  const auto t = s.values("time [s]"), v = s.values("mean_vx [m/s]");
+  for (std::size_t k = 1; k < t.size(); ++k)
+    if (t[k - 1] >= 0.5 - 1e-9) r.displacement += 0.5 * (v[k] + v[k - 1]) * (t[k] - t[k - 1]);
+  r.end_speed = v.back();
+  return r;
+}
+
 // The column collapse of the extended part (README, "the column collapse"): a = 1, L0 = 0.1 m,
 // at `rows` particles over H, on the scene's bed (wall particles or a Coulomb surface).
 constexpr double collapse_l0 = 0.1, collapse_h = 0.1;  // m: the scenes' column (2 L0 wide)
@@ -109,12 +189,13 @@ CollapseRun run_collapse(const CaseContext& ctx, const std::string& file, const 
   SceneOverrides o = {"sph.dp=" + toml_number(dp), "domain.min=" + toml_vec3(-0.4, 0.0, -4.0 * dp),
                       "domain.max=" + toml_vec3(0.4, width, 0.2),
                       "fluid_box.0.max=" + toml_vec3(collapse_l0, width, collapse_h)};
-  if (bed == "wall particles") {
+  const bool walls = bed != "Coulomb bed";  // a bed of wall particles, no-slip or Coulomb
+  if (walls) {
     o.push_back("wall_box.0.min=" + toml_vec3(-0.4, 0.0, -3.0 * dp));
     o.push_back("wall_box.0.max=" + toml_vec3(0.4, width, 0.0));
   }
   const Scene scene = read_scene(ctx.case_dir / file, SceneUse::run, o);
-  const std::string bed_tag = bed == "wall particles" ? "wall_bed" : "coulomb_bed";
+  const std::string bed_tag = bed == "wall particles" ? "wall_bed" : (walls ? "coulomb_walls" : "coulomb_bed");
   const RunSummary run = run_scene(
       scene, case_run_options(ctx, ctx.report_dir / "runs" / ("collapse_" + bed_tag + "_rows" + std::to_string(rows))));
   CollapseRun c;
@@ -155,7 +236,8 @@ CollapseRun run_collapse(const CaseContext& ctx, const std::string& file, const 
 
 CaseResult run_granular_closed_forms(const CaseContext& ctx) {
   CaseResult r;
-  r.description = "the Drucker-Prager soil (Bui et al. 2008) against closed forms: K0 in an oedometer";
+  r.description = "the Drucker-Prager soil (Bui et al. 2008) against closed forms: K0 in an oedometer, Rankine's "
+                  "active pressure, an infinite tilted layer at rest and flowing";
   const Scene base = read_scene(ctx.case_dir / "oedometer.toml");
   const double nu = base.material->poisson_ratio, k0_exact = nu / (1.0 - nu);
   std::vector<OedometerRun> runs;
@@ -199,6 +281,83 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
   write_csv(ctx.report_dir / "regression" / "oedometer_runs.csv",
             {"dp [m]", "steps [1]", "K0 [1]", "K0_y [1]", "sigma_zz_L2 [1]", "floor_force [N]"}, keys);
   r.regression.push_back({"oedometer_runs", 1e-9, 1e-12});
+
+  // Rankine's active pressure: 10 and 20 rows, the gate on the finer (issue 17: 5 %).
+  std::vector<RankineRun> rankine;
+  for (int rows : {10, 20}) rankine.push_back(run_rankine(ctx, rows));
+  const Scene rk = read_scene(ctx.case_dir / "rankine_active.toml");
+  const double phi_rk = rk.material->friction_angle * M_PI / 180.0;
+  const double ka = (1.0 - std::sin(phi_rk)) / (1.0 + std::sin(phi_rk));
+  const RankineRun& rk_fine = rankine.back();
+  r.metrics.push_back({"rankine_active_force", rk_fine.force, rk_fine.expected, 0.0, 0.05, "rel", "N", "analytic",
+                       "the smooth front wall's mean force over the last 0.1 s against 1/2 K_a gamma H^2 B, K_a = (1 - sin "
+                       "phi) / (1 + sin phi) = " + toml_number(ka) + " (" + std::to_string(rk_fine.rows) + " rows, B = " +
+                           toml_number(rk_fine.width) + " m)"});
+  std::vector<std::vector<double>> rk_keys;
+  Plot prk;
+  prk.file = "rankine_active.png";
+  prk.title = "Rankine: the front wall's force as it moves away, against K_a (smooth box, phi = 30 deg)";
+  prk.xlabel = "wall displacement [mm]";
+  prk.ylabel = "F / (1/2 gamma H^2 B)";
+  for (const RankineRun& run : rankine) {
+    char note[512];
+    std::snprintf(note, sizeof note,
+                  "rankine %d rows (dp = %.3g m): wall force %.4f N against 1/2 K_a gamma H^2 B = %.4f N (%+.2f %%); at "
+                  "rest before the wall moved K = %.4f (K0 = nu / (1 - nu) = %.4f before its return to the cone); %ld "
+                  "particles, %ld steps, %.1f s on %d threads",
+                  run.rows, run.dp, run.force, run.expected, 100.0 * (run.force - run.expected) / run.expected,
+                  run.at_rest, rk.material->poisson_ratio / (1.0 - rk.material->poisson_ratio), run.particles, run.steps,
+                  run.wall_s, run.threads);
+    r.notes.push_back(note);
+    const std::string csv = "rankine_rows" + std::to_string(run.rows) + ".csv";
+    write_csv(ctx.report_dir / csv, {"time_s", "wall_displacement_mm", "force_over_thrust"}, run.series);
+    prk.series.push_back({csv, "wall_displacement_mm", "force_over_thrust", std::to_string(run.rows) + " rows", "lines"});
+    rk_keys.push_back({static_cast<double>(run.rows), static_cast<double>(run.steps), run.force, run.at_rest});
+  }
+  prk.extra.push_back("set arrow from graph 0, first " + toml_number(ka) + " to graph 1, first " + toml_number(ka) +
+                      " nohead dashtype 2 lc rgb 'black'");
+  prk.extra.push_back("set label 'K_a' at graph 0.02, first " + toml_number(ka * 0.985));
+  r.plots.push_back(prk);
+  write_csv(ctx.report_dir / "regression" / "rankine_runs.csv", {"rows [1]", "steps [1]", "force [N]", "at_rest_K [1]"},
+            rk_keys);
+  r.regression.push_back({"rankine_runs", 1e-9, 1e-12});
+
+  // The infinite tilted layer: at rest below the cone's limit for its at-rest state, flowing above.
+  const Scene tl = read_scene(ctx.case_dir / "tilted_layer.toml");
+  const double phi_tl = tl.material->friction_angle * M_PI / 180.0, nu_tl = tl.material->poisson_ratio;
+  const double alpha = std::tan(phi_tl) / std::sqrt(9.0 + 12.0 * std::tan(phi_tl) * std::tan(phi_tl));
+  const double k0_tl = nu_tl / (1.0 - nu_tl);
+  const double theta_c =
+      std::atan(std::sqrt(alpha * alpha * (2.0 * k0_tl + 1.0) * (2.0 * k0_tl + 1.0) - (k0_tl - 1.0) * (k0_tl - 1.0) / 3.0)) *
+      180.0 / M_PI;
+  std::vector<TiltedRun> tilted = {run_tilted(ctx, 20.0, 10), run_tilted(ctx, 20.0, 20), run_tilted(ctx, 25.0, 10),
+                                   run_tilted(ctx, 35.0, 10)};
+  const std::string limit = "the at-rest state's limit is " + toml_number(std::round(theta_c * 100.0) / 100.0) +
+                            " deg (K0 = " + toml_number(k0_tl) + ", plane-strain cone of phi = " +
+                            toml_number(tl.material->friction_angle) + " deg)";
+  r.metrics.push_back({"tilted_layer_rest_displacement", std::fabs(tilted[1].displacement) / tilted[1].dp, 0.0, 0.0, 1e-3,
+                       "max", "1", "analytic",
+                       "|displacement down the slope| over [0.5, 1] s in dp at 20 deg, 20 rows (issue 17: under 1e-3 of "
+                       "dp); " + limit});
+  r.metrics.push_back({"tilted_layer_flows_25deg", tilted[2].displacement / tilted[2].dp, 0.0, 0.0, 1e-2, "min", "1",
+                       "analytic", "displacement over [0.5, 1] s in dp at 25 deg, above the limit: at least ten times the "
+                       "rest gate's bound; " + limit});
+  r.metrics.push_back({"tilted_layer_flows_35deg", tilted[3].displacement / tilted[3].dp, 0.0, 0.0, 1e-2, "min", "1",
+                       "analytic", "the same at 35 deg, above phi"});
+  std::vector<std::vector<double>> tl_keys;
+  for (const TiltedRun& run : tilted) {
+    char note[400];
+    std::snprintf(note, sizeof note,
+                  "tilted layer %g deg, %d rows (dp = %.3g m): displacement over [0.5, 1] s %.3e m = %.2e dp, mean "
+                  "speed at the end %.3e m/s; %ld steps, %.1f s",
+                  run.theta, run.rows, run.dp, run.displacement, run.displacement / run.dp, run.end_speed, run.steps,
+                  run.wall_s);
+    r.notes.push_back(note);
+    tl_keys.push_back({run.theta, static_cast<double>(run.rows), static_cast<double>(run.steps), run.displacement});
+  }
+  write_csv(ctx.report_dir / "regression" / "tilted_runs.csv", {"theta [deg]", "rows [1]", "steps [1]", "displacement [m]"},
+            tl_keys);
+  r.regression.push_back({"tilted_runs", 1e-9, 1e-15});
   // The extended part: the column collapse against Lube et al. 2005, measured, not a gate
   // (README): 10 and 20 rows on the wall-particle bed and on a Coulomb bed.
   if (ctx.extended) {
@@ -207,6 +366,7 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
     for (int rows : {10, 20}) {
       collapses.push_back(run_collapse(ctx, "column_collapse.toml", "wall particles", rows));
       collapses.push_back(run_collapse(ctx, "column_collapse_coulomb_bed.toml", "Coulomb bed", rows));
+      collapses.push_back(run_collapse(ctx, "column_collapse_coulomb_walls.toml", "Coulomb wall particles", rows));
     }
     std::vector<std::vector<double>> fronts, rows_csv;
     std::vector<std::string> front_cols = {"time_s"};
@@ -219,7 +379,7 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
                     c.bed.c_str(), c.rows, c.dp, c.runout, lube, 100.0 * (c.runout - lube) / lube, c.summit,
                     1e3 * c.last_move, c.particles, c.steps, c.wall_s);
       r.notes.push_back(note);
-      rows_csv.push_back({c.bed == "wall particles" ? 0.0 : 1.0, static_cast<double>(c.rows), c.runout, c.summit,
+      rows_csv.push_back({c.bed == "wall particles" ? 0.0 : (c.bed == "Coulomb bed" ? 1.0 : 2.0), static_cast<double>(c.rows), c.runout, c.summit,
                           static_cast<double>(c.steps)});
     }
     // The fronts share the snapshot times: one table; each deposit's surface a table of its own.
@@ -233,7 +393,7 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
     for (const CollapseRun& c : collapses)
       write_csv(ctx.report_dir / ("collapse_surface_" + c.tag + ".csv"), {"x_over_L0", "top_over_L0"}, c.surface);
     write_csv(ctx.report_dir / "collapse_runs.csv",
-              {"coulomb_bed [1]", "rows [1]", "runout_over_L0 [1]", "summit_over_H [1]", "steps [1]"}, rows_csv);
+              {"bed (0 wall particles, 1 Coulomb surface, 2 Coulomb wall particles) [1]", "rows [1]", "runout_over_L0 [1]", "summit_over_H [1]", "steps [1]"}, rows_csv);
     Plot pf;
     pf.file = "collapse_fronts.png";
     pf.title = "column collapse, a = 1: the front against Lube et al. 2005's final (L - L0) / L0 = 1.2 a";
