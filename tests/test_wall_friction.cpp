@@ -65,14 +65,16 @@ struct BlockRun {
 };
 
 // The block of soil_on_coulomb_bed.toml, with gravity tilted by theta and the bed's mu, to 0.6 s.
-BlockRun run_block(double theta_deg, double mu, const std::string& tag) {
+BlockRun run_block(double theta_deg, double mu, const std::string& tag,
+                   const std::string& file = "tests/data/soil_on_coulomb_bed.toml") {
   const test::TempDir dir("wall_friction_" + tag);
   const double th = theta_deg * M_PI / 180.0;
   const std::string gravity = "sph.body_acceleration=[" + std::to_string(g * std::sin(th)) + ",0.0," +
                               std::to_string(-g * std::cos(th)) + "]";
-  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / "tests/data/soil_on_coulomb_bed.toml",
-                                 SceneUse::run,
-                                 {gravity, "wall_box.0.friction=" + std::to_string(mu), "run.end_time=0.6",
+  const bool surface = file.find("surface") != std::string::npos;
+  const Scene scene = read_scene(std::filesystem::path(SPHFDEM_SOURCE_DIR) / file, SceneUse::run,
+                                 {gravity, (surface ? "surface.0.friction=" : "wall_box.0.friction=") + std::to_string(mu),
+                                  "run.end_time=0.6",
                                   "output.series_interval=0.002", "output.snapshot_interval=0.6"});
   RunOptions o;
   o.quiet = true;
@@ -127,6 +129,14 @@ TEST(WallFriction, ABlockBelowItsFrictionAngleStaysWhereItIs) {
   const BlockRun r = run_block(10.0, 0.3, "stick");
   EXPECT_LT(std::fabs(displacement(r, 0.3, 0.6)), 1e-3 * r.dp);
   EXPECT_LT(std::fabs(r.vx.back()), 1e-5);
+}
+
+// The same block on a penalty surface with Coulomb friction (Eq. 8-9, contact/particle_surface):
+// at rest at 10 degrees. Before the step's prediction took the surfaces' friction in, it crept
+// 57 um over [0.3, 0.6] s (0.16 mm/s at the end); now 2.2 um.
+TEST(WallFriction, ABlockOnAFrictionalSurfaceBelowItsFrictionAngleStaysWhereItIs) {
+  const BlockRun r = run_block(10.0, 0.3, "surface_stick", "tests/data/soil_on_surface.toml");
+  EXPECT_LT(std::fabs(displacement(r, 0.3, 0.6)), 1e-3 * r.dp);
 }
 
 }  // namespace

@@ -539,6 +539,10 @@ void SphSystem::predict(double dt, double t) {
   // is not booked: unpredict restores the velocities, and the kick that follows books its own.
   if (!coulomb_walls_.empty())
     (void)apply_wall_friction(P, friction_field_, dt, guided ? P.guided_until.data() : nullptr, t, friction_scratch_);
+  // The same for the surfaces' friction (Eq. 9).
+  if (contact_)
+    contact_->predict_friction(P.fluid, dt, P.mass.data(), P.vx.data(), P.vy.data(), P.vz.data(),
+                               guided ? P.guided_until.data() : nullptr, t);
 }
 
 void SphSystem::mark_step_start() {
