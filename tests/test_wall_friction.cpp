@@ -105,7 +105,7 @@ double displacement(const BlockRun& r, double t0, double t1) {
 
 // 30 degrees, mu = 0.3 < tan 30: the block slides at g (sin - mu cos). It starts unstressed and
 // rings on its own stiffness at first (the bed's normal force swings between about 8 and 36 N
-// about its 26 N weight); a fit over [0.1, 0.6] s averages the ringing out. Measured +0.28 %.
+// about its 26 N weight); a fit over [0.1, 0.6] s averages the ringing out. Measured +0.30 %.
 TEST(WallFriction, ABlockAboveItsFrictionAngleSlidesAtGSinMinusMuCos) {
   const double th = 30.0 * M_PI / 180.0, mu = 0.3;
   const BlockRun r = run_block(30.0, mu, "slide");
