@@ -8,6 +8,7 @@
 
 #include <filesystem>
 
+#include "harness/case_tools.hpp"
 #include "io/hdf5_snapshot.hpp"
 #include "model/model.hpp"
 #include "scene/scene.hpp"
@@ -195,11 +196,7 @@ TEST(WallStartTime, AWallMovesOnlyFromItsStartTime) {
   o.out_dir = dir / "run";
   const RunSummary run = run_scene(scene, o);
   const BoxParams& front = scene.wall_boxes[2];
-  const auto last = o.out_dir / "snapshots" / ("snap_" + [&] {
-    char b[16];
-    std::snprintf(b, sizeof b, "%08ld", run.steps);
-    return std::string(b);
-  }() + ".h5");
+  const auto last = verification::snapshot_at(verification::snapshots_by_time(run.out_dir), scene.run.end_time);
   const auto x = read_hdf5_dataset(last, "/nodes/position").values;
   // The front box's particles sit from x = 0.21 (its first column) on; the soil ends at 0.19.
   double lowest = INFINITY;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "contact/coulomb_friction.hpp"
 #include "core/erase_flagged.hpp"
 #include "core/error.hpp"
 #include "core/fixed_order_sum.hpp"
@@ -204,21 +205,6 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
   active_penalty_factor_ = steepest;
 }
 
-namespace {
-// Eq. 9 on one contact over a kick: the change of velocity, -v_t if mu F_n dt / m can stop the
-// tangential velocity relative to the face (stick), else that much against it (slip).
-Vec3 friction_change(const Vec3& v_particle, const Vec3& face_velocity, const Vec3& normal, double mu, double fn,
-                     double dt, double mass, Vec3* tangential) {
-  const Vec3 v = v_particle - face_velocity;  // relative to the face
-  const Vec3 vt = v - v.dot(normal) * normal;
-  if (tangential) *tangential = vt;
-  const double speed = vt.norm();
-  if (!(speed > 0.0)) return Vec3::Zero();
-  const double stop = mu * fn * dt / mass;  // tangential speed friction can take this kick
-  return speed <= stop ? Vec3(-vt) : Vec3(-stop / speed * vt);  // stick : slip (Eq. 9)
-}
-}  // namespace
-
 void ParticleSurfaceContact::friction(std::size_t n, double dt, const double* mass, double* vx, double* vy,
                                       double* vz, const double* guided_until, double t) {
   const long count = static_cast<long>(std::min(n, records_.size()));
@@ -232,8 +218,8 @@ void ParticleSurfaceContact::friction(std::size_t n, double dt, const double* ma
       r.friction_force[k].setZero();
       if (!(mu > 0.0) || !(dt > 0.0)) continue;
       Vec3 vt;
-      const Vec3 dv =
-          friction_change(Vec3(vx[i], vy[i], vz[i]), r.face_velocity[k], r.normal[k], mu, r.fn[k], dt, mass[i], &vt);
+      const Vec3 dv = coulomb_kick(Vec3(vx[i], vy[i], vz[i]) - r.face_velocity[k], r.normal[k],
+                                   mu * r.fn[k] * dt / mass[i], &vt);
       if (dv.isZero(0.0)) continue;
       vx[i] += dv.x(), vy[i] += dv.y(), vz[i] += dv.z();
       r.friction_force[k] = mass[i] * dv / dt;
@@ -270,7 +256,7 @@ void ParticleSurfaceContact::predict_friction(std::size_t n, double dt, const do
       const double mu = surfaces_[r.surface[k]].friction;
       if (!(mu > 0.0)) continue;
       const Vec3 dv =
-          friction_change(Vec3(vx[i], vy[i], vz[i]), r.face_velocity[k], r.normal[k], mu, r.fn[k], dt, mass[i], nullptr);
+          coulomb_kick(Vec3(vx[i], vy[i], vz[i]) - r.face_velocity[k], r.normal[k], mu * r.fn[k] * dt / mass[i]);
       vx[i] += dv.x(), vy[i] += dv.y(), vz[i] += dv.z();
     }
   }

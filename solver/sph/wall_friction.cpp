@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "contact/coulomb_friction.hpp"
 #include "core/fixed_order_sum.hpp"
 
 namespace sphfdem {
@@ -38,18 +39,11 @@ double apply_wall_friction(ParticleArrays& P, std::size_t first, double dt, cons
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < nf; ++i) {
     if (!(cap[i] > 0.0) || (guided_until && t < guided_until[i])) continue;
-    double v[3] = {P.vx[i] - w[0][i], P.vy[i] - w[1][i], P.vz[i] - w[2][i]};  // relative to the wall
-    const double vn = v[0] * n[0][i] + v[1] * n[1][i] + v[2] * n[2][i];
-    double vt[3];
-    for (int a = 0; a < 3; ++a) vt[a] = v[a] - vn * n[a][i];
-    const double speed = std::sqrt(vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]);
-    if (!(speed > 0.0)) continue;
-    const double stop = cap[i] * dt;                          // the tangential speed friction can take
-    const double keep = speed <= stop ? 0.0 : 1.0 - stop / speed;  // stick : slip (Eq. 9)
+    const Vec3 n_i(n[0][i], n[1][i], n[2][i]);
+    const Vec3 dv = coulomb_kick(Vec3(P.vx[i] - w[0][i], P.vy[i] - w[1][i], P.vz[i] - w[2][i]), n_i, cap[i] * dt);
+    if (dv.isZero(0.0)) continue;
     const double before = P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i];
-    P.vx[i] -= (1.0 - keep) * vt[0];
-    P.vy[i] -= (1.0 - keep) * vt[1];
-    P.vz[i] -= (1.0 - keep) * vt[2];
+    P.vx[i] += dv.x(), P.vy[i] += dv.y(), P.vz[i] += dv.z();
     // The kinetic energy taken, in the frame of the budget (on a fixed wall, 1/2 m (|v_t|^2 -
     // |v_t'|^2); on a moving one it holds the wall's work as well).
     work[i] = 0.5 * P.mass[i] * (before - (P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i]));

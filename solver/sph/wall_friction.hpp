@@ -12,7 +12,7 @@
 //     the wall's plane, so that the shear across the wall's plane averages to zero there and
 //     the normal stresses are kept (sph/wall_extrapolation.cpp, sph/granular_flow.cpp);
 //  2. takes the tangential traction by the Coulomb law of the paper's surfaces (Bao et al. 2023,
-//     Eq. 9: static limit equal to the dynamic one, as contact/particle_surface.hpp): each soil
+//     Eq. 9: static limit equal to the dynamic one; contact/coulomb_friction.hpp): each soil
 //     particle's normal reaction N_i is its wall pairs' force on it (pressure, artificial
 //     viscosity and deviator: the momentum pass's own terms) along the wall normal n_i, and at
 //     each kick the tangential velocity relative to the wall is stopped if mu N_i dt / m_i can
