@@ -15,6 +15,7 @@ add_executable(sphfdem_unit_tests
   test_coupling.cpp
   test_terrain.cpp
   test_granular.cpp
+  test_stress_diffusion.cpp
   test_wall_friction.cpp
   test_checkpoint.cpp
 )

@@ -153,6 +153,11 @@ const BadCase bad_cases[] = {
      "[sph]\ndp = 0.1\ndensity_diffusion = 0.1\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n"
      "[[fluid_box]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n",
      9, "density_diffusion", "nothing to diffuse"},
+    // A fluid has no stress tensor to diffuse: the key is refused on its line.
+    {"stress_diffusion_on_a_fluid",
+     "[run]\nend_time = 1\n[material]\nreference_density = 1000\nsound_speed = 10\neos = \"tait\"\nstress_diffusion = 0.1\n"
+     "[sph]\ndp = 0.1\n[domain]\nmin = [0, 0, 0]\nmax = [1, 1, 1]\n[[fluid_box]]\nmin = [0, 0, 0]\nmax = [0.5, 0.5, 0.5]\n",
+     7, "stress_diffusion", "needs rheology = \"drucker_prager\""},
     // Coulomb walls (sph/wall_friction.hpp): a soil's only; friction on a no-slip wall would do
     // nothing; a reported force would leave the friction out.
     {"coulomb_wall_with_a_fluid",

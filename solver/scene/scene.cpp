@@ -160,7 +160,11 @@ const SectionBinding<MaterialParams>& material_binding() {
               "epsilon of Gray et al. 2001's artificial stress against the tensile instability "
               "(rheology = drucker_prager); 0: none")
         .real("artificial_stress_exponent", &MaterialParams::artificial_stress_exponent, "1",
-              Range::closed(1.0, 10.0), 2.55, "n of the artificial stress's weight (W_ij / W(dp))^n");
+              Range::closed(1.0, 10.0), 2.55, "n of the artificial stress's weight (W_ij / W(dp))^n")
+        .real("stress_diffusion", &MaterialParams::stress_diffusion, "1", Range::closed(0.0, 1.0), 0.0,
+              "zeta of a diffusion of the stress tensor, the delta-SPH term applied to each stress component "
+              "(after Feng et al. 2021, Comput. Geotech. 138:104356), zeta h c0 with c0 the P-wave speed "
+              "(rheology = drucker_prager); 0: none");
     return b;
   }();
   return binding;

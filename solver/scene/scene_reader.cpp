@@ -369,6 +369,11 @@ void check_sph(const Scene& s) {
     SPHFDEM_REQUIRE(input, m.consistency > 0.0,
                     s.where("material") << "[material] rheology = \"bingham\" needs consistency > 0 [Pa s^n] (Eq. 21)");
   }
+  SPHFDEM_REQUIRE(input, m.rheology == RheologyModel::drucker_prager || m.stress_diffusion == 0.0,
+                  s.where("material.stress_diffusion")
+                      << "[material] stress_diffusion = " << m.stress_diffusion
+                      << " diffuses a soil's stress tensor; this material has none (it needs rheology = "
+                         "\"drucker_prager\"); remove it");
   if (m.rheology == RheologyModel::drucker_prager) {
     SPHFDEM_REQUIRE(input, !s.structure,
                     s.where("material.rheology") << "[material] rheology = \"drucker_prager\" with a [structure]: "

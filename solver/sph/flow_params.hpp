@@ -44,6 +44,7 @@ struct MaterialParams {
   SoilDensity soil_density = SoilDensity::constant;
   double artificial_stress = 0.5;           // epsilon of Gray et al. 2001 [1]; 0: none
   double artificial_stress_exponent = 2.55; // n [1]
+  double stress_diffusion = 0.0;            // zeta of the stress's diffusion [1]; 0: none (granular_flow.hpp)
 };
 
 struct SphParams {

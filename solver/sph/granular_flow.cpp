@@ -38,6 +38,7 @@ GranularFlow::GranularFlow(const MaterialParams& m)
       law_(law_params(m)),
       epsilon_(m.artificial_stress),
       exponent_(m.artificial_stress_exponent),
+      zeta_(m.stress_diffusion),
       constant_density_(m.soil_density == SoilDensity::constant) {}
 
 std::vector<MaterialFieldSpec> GranularFlow::state_fields() const {
@@ -136,6 +137,34 @@ void reflect_in_plane(const double* n, double* t) {
       for (int c = 0; c < 3; ++c) out[a][b] += RT[a][c] * R[c][b];
   t[0] = out[0][0], t[1] = out[1][1], t[2] = out[2][2], t[3] = out[0][1], t[4] = out[0][2], t[5] = out[1][2];
 }
+
+template <class K>
+void add_stress_diffusion(ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel, double zeta_h_c0,
+                          const double* volume) {
+  const long nf = static_cast<long>(P.fluid);
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+  const double* s[6];
+  double* rate[6];
+  for (int a = 0; a < 6; ++a) {
+    s[a] = P.material[GranularFlow::stress + a].values.data();
+    rate[a] = P.material[GranularFlow::stress_rate + a].values.data();
+  }
+  // Every sum reads the stresses only and writes its own particle's rate: no pair is shared.
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) {
+    double sum[6] = {};
+    fluid_grid.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double, double, double, double r2) {
+      const double fv = kernel.grad_factor(std::sqrt(r2)) * volume[j];
+      for (int a = 0; a < 6; ++a) sum[a] += (s[a][j] - s[a][i]) * fv;
+    });
+    for (int a = 0; a < 6; ++a) rate[a][i] -= 2.0 * zeta_h_c0 * sum[a];
+  }
+}
+
+template void add_stress_diffusion(ParticleArrays&, const NeighbourGrid&, const CubicSplineKernel&, double, const double*);
+template void add_stress_diffusion(ParticleArrays&, const NeighbourGrid&, const WendlandC2Kernel&, double, const double*);
 
 template <class K>
 void extrapolate_wall_deviator(const ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel,

@@ -40,6 +40,7 @@ class GranularFlow final : public FlowMaterial {
   const DruckerPrager& law() const { return law_; }
   double artificial_stress() const { return epsilon_; }
   double artificial_stress_exponent() const { return exponent_; }
+  double stress_diffusion() const { return zeta_; }
   // soil_density = "constant": the density is not evolved (its rate is zeroed).
   bool constant_density() const { return constant_density_; }
 
@@ -61,9 +62,22 @@ class GranularFlow final : public FlowMaterial {
  private:
   ViscoplasticFlow passes_;
   DruckerPrager law_;
-  double epsilon_, exponent_;
+  double epsilon_, exponent_, zeta_;
   bool constant_density_;
 };
+
+// [material] stress_diffusion > 0: adds to every soil particle's stress rate (the field
+// stress_rate_*, after stress_rates) the delta-SPH diffusion of Molteni & Colagrossi 2009
+// applied to each component of the stress, as Feng et al. 2021 (Comput. Geotech. 138:104356)
+// do to keep the stress field free of short-wave noise:
+//   d sigma_i / dt += zeta h c0 sum_j 2 (sigma_j - sigma_i) (x_ji . grad_i W_ij) / r_ij^2 V_j
+//                  = -2 zeta h c0 sum_j (sigma_j - sigma_i) F_ij V_j,  F = (dW/dr) / r < 0,
+// over the soil's own neighbours (walls take no part). The sum is antisymmetric, so it moves
+// stress between particles without creating any; a linear stress field is left alone wherever
+// the support is full. Each particle gathers its own sum: the same on any thread count.
+template <class K>
+void add_stress_diffusion(ParticleArrays& P, const NeighbourGrid& fluid_grid, const K& kernel, double zeta_h_c0,
+                          const double* volume);
 
 // A pair's deviatoric term (T_i + T_j + (R_i + R_j) f^n) . x (Bui 2008 Eq. 25), T = s / rho^2
 // (work.stress_term), R the artificial stress (ri nullptr: none; rj nullptr: a wall, which has

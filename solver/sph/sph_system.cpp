@@ -355,7 +355,12 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   // 4. Fluid: continuity, the velocity gradient and its correction, shear rate and viscosity.
   const PairGrids pair_grids{fluid_grid_, P.wall > 0 ? &wall_grid_ : nullptr, pair_schedule_};
   long long pairs = velocity_gradient_and_continuity(P, pair_grids, kernel, terms, material, viscous_velocity, work_);
-  if (granular_) granular_->stress_rates(P, work_);
+  if (granular_) {
+    granular_->stress_rates(P, work_);
+    if (granular_->stress_diffusion() > 0.0)
+      add_stress_diffusion(P, fluid_grid_, kernel, granular_->stress_diffusion() * h_ * eos().reference_sound_speed(),
+                           work_.volume.data());
+  }
   // 5. Fluid: momentum and, for an energy-dependent EOS, internal energy.
   sound_speeds_and_pressure_terms(P, eos(), work_.sound, work_.prho2);
   const MomentumResult m = momentum(P, pair_grids, kernel, terms, material, viscous_velocity, work_);
