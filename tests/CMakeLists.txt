@@ -16,6 +16,7 @@ add_executable(sphfdem_unit_tests
   test_terrain.cpp
   test_granular.cpp
   test_stress_diffusion.cpp
+  test_sleeping_deposits.cpp
   test_wall_friction.cpp
   test_checkpoint.cpp
 )
@@ -155,11 +156,14 @@ find_program(SPHFDEM_PYTHON3 python3 REQUIRED)
 # (restart/coupled.toml), and a Bingham flow on a DEM terrain with implicit viscosity and
 # run-out maps (terrain_block.toml, whose maps are compared too), and a yielding Drucker-Prager
 # soil (restart/soil.toml: stress tensor, its rate and plastic work as state), and a soil block
-# sliding on Coulomb walls (soil_on_coulomb_bed.toml: the friction's normals and capacities are state). The bar of the README's quick
+# sliding on Coulomb walls (soil_on_coulomb_bed.toml: the friction's normals and capacities are state).
+# A deposit that falls asleep and a jet that wakes it (sleeping_slump.toml: the sleep flags and
+# calm times are state). The bar of the README's quick
 # start is a system without history, too short to kill: there the test checks only that
 # checkpoints change nothing.
 foreach(spec IN ITEMS "restart/inflow;0.06;--refusals" "restart/structure;0.02;" "restart/coupled;0.03;"
-                      "terrain_block;0.01;" "restart/soil;0.03;" "soil_on_coulomb_bed;0.05;")
+                      "terrain_block;0.01;" "restart/soil;0.03;" "soil_on_coulomb_bed;0.05;"
+                      "sleeping_slump;0.5;")
   list(GET spec 0 file)
   list(GET spec 1 interval)
   list(GET spec 2 extra)

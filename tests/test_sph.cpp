@@ -220,6 +220,44 @@ TEST(NeighbourGrid, SparseMarkedNearSeesALoneMarkedParticle) {
   EXPECT_FALSE(g.marked_near(0.8, 0.5, 0.5));
 }
 
+// occupied_near (walls: is any fluid near?) must answer as marked_near did with every particle
+// marked, in both forms; remark must mark the same set as a build marking those particles, so
+// that a sleeping deposit's awake particles are found as a build would find them.
+TEST(NeighbourGrid, OccupiedNearAndRemarkAgreeWithMarkingBuilds) {
+  const std::size_t n = 2000;
+  RandomCloud cloud(31, n);
+  for (std::size_t i = 0; i < n; ++i) cloud.x[i] *= 0.5;  // half the box empty: probes there say no
+  std::vector<std::uint8_t> first(n, 0);
+  for (std::size_t i = 0; i < 40; ++i) first[i] = 1;
+  for (const auto form : {NeighbourGrid::Form::dense, NeighbourGrid::Form::sparse}) {
+    NeighbourGrid all(cloud.lo, cloud.hi, cloud.periodic, RandomCloud::support, form);
+    NeighbourGrid none(cloud.lo, cloud.hi, cloud.periodic, RandomCloud::support, form);
+    NeighbourGrid some(cloud.lo, cloud.hi, cloud.periodic, RandomCloud::support, form);
+    all.build(cloud.x.data(), cloud.y.data(), cloud.z.data(), n, n);
+    none.build(cloud.x.data(), cloud.y.data(), cloud.z.data(), n);
+    some.build(cloud.x.data(), cloud.y.data(), cloud.z.data(), n, 40);
+    NeighbourGrid re(cloud.lo, cloud.hi, cloud.periodic, RandomCloud::support, form);
+    re.build(cloud.x.data(), cloud.y.data(), cloud.z.data(), n);
+    re.remark(first.data());
+    std::size_t yes = 0, no = 0, marked = 0;
+    for (double px = -0.05; px < 1.05; px += 0.043)
+      for (double py = -0.05; py < 0.95; py += 0.047)
+        for (double pz = -0.05; pz < 1.0; pz += 0.051) {
+          const bool occupied = none.occupied_near(px, py, pz);
+          EXPECT_EQ(occupied, all.marked_near(px, py, pz)) << px << " " << py << " " << pz;
+          EXPECT_FALSE(none.marked_near(px, py, pz));  // built with none marked
+          EXPECT_EQ(re.marked_near(px, py, pz), some.marked_near(px, py, pz)) << px << " " << py << " " << pz;
+          yes += occupied ? 1 : 0;
+          no += occupied ? 0 : 1;
+          marked += some.marked_near(px, py, pz) ? 1 : 0;
+        }
+    EXPECT_GT(yes, 0u);
+    EXPECT_GT(no, 0u);
+    EXPECT_GT(marked, 0u);
+    EXPECT_LT(marked, yes);
+  }
+}
+
 TEST(NeighbourGrid, MatchesBruteForceWithPeriodicWrap) {
   const std::size_t n = 3000;
   const RandomCloud cloud(5, n);

@@ -20,6 +20,7 @@ class FlowObserver final : public SeriesObserver {
                              "isolated_particles", "inflow_volume [m^3]",
                              "released_volume [m^3]", "removed_particles", "removed_mass [kg]"})
       c.push_back(name);
+    if (sph_.sleeping_deposits()) c.push_back("sleeping_particles");
   }
   void values(const SeriesRow& r, std::vector<double>& v) override {
     const SphDiagnostics& d = r.flow;
@@ -27,6 +28,7 @@ class FlowObserver final : public SeriesObserver {
                        static_cast<double>(sph_.particles().fluid), static_cast<double>(d.isolated),
                        sph_.inflow_volume(r.t), sph_.released_volume(),
                        static_cast<double>(sph_.removed_particles()), sph_.removed_mass()});
+    if (sph_.sleeping_deposits()) v.push_back(static_cast<double>(d.asleep));
   }
   void after_step(double dt) override {
     const double power = sph_.viscous_power();
@@ -169,6 +171,7 @@ class BudgetObserver final : public SeriesObserver {
     if (sph_.velocity_damping() > 0.0) c.push_back("damping_dissipation [J]");
     if (sph_.wall_friction()) c.push_back("wall_friction_work [J]");
     if (sph_.periodic_body_force()) c.push_back("periodic_wrap_energy [J]");
+    if (sph_.sleeping_deposits()) c.push_back("sleep_dissipation [J]");
     c.push_back("energy_imbalance [J]");
     c.push_back("energy_scale [J]");
   }
@@ -191,6 +194,7 @@ class BudgetObserver final : public SeriesObserver {
     if (sph_.velocity_damping() > 0.0) v.push_back(damping_);
     if (sph_.wall_friction()) v.push_back(sph_.wall_frictional_work());
     if (sph_.periodic_body_force()) v.push_back(sph_.periodic_wrap_energy());
+    if (sph_.sleeping_deposits()) v.push_back(sph_.sleep_dissipation());
     v.insert(v.end(), {imbalance, scale_});
   }
   void after_step(double dt) override {
@@ -225,10 +229,12 @@ class BudgetObserver final : public SeriesObserver {
   // Terms of the budget that change the mechanical energy, in the order of the columns.
   std::vector<double> budget_terms(const SphEnergy& E, const std::array<double, 4>& se) const {
     const double friction = sph_.surface_contact() ? sph_.surface_contact()->frictional_work() : 0.0;
-    return std::vector<double>{E.kinetic, E.potential, E.internal, E.contact_springs, se[0], se[1], se[2], se[3],
-                               -viscous_, -artificial_, -diffusion_, -boundary_, dashpot_, friction, -sph_.inflow_work(),
-                               sph_.removed_energy(), sph_.plastic_dissipation(), damping_, sph_.wall_frictional_work(),
-                               sph_.periodic_wrap_energy()};
+    std::vector<double> t{E.kinetic, E.potential, E.internal, E.contact_springs, se[0], se[1], se[2], se[3],
+                          -viscous_, -artificial_, -diffusion_, -boundary_, dashpot_, friction, -sph_.inflow_work(),
+                          sph_.removed_energy(), sph_.plastic_dissipation(), damping_, sph_.wall_frictional_work(),
+                          sph_.periodic_wrap_energy()};
+    if (sph_.sleeping_deposits()) t.push_back(sph_.sleep_dissipation());  // a term only where it can be nonzero
+    return t;
   }
   SphSystem& sph_;
   SphEnergy power_before_;

@@ -76,6 +76,7 @@ class SphSceneStepper final : public SceneStepper {
   double next_step() override { return stepper_.next_step(); }
   void advance(double t, double dt, double t_next) override {
     step_failure_ = stepper_.step(t, dt, t_next);
+    if (step_failure_.empty()) sph_.update_sleep(dt, t_next);  // sleeping deposits (a no-op without)
     sph_.remove_outside();  // particles beyond a closed side of the domain leave the run
   }
   // The structure finite and within its limit, the implicit solve converged, every fluid

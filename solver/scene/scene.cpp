@@ -221,6 +221,18 @@ const SectionBinding<SphParams>& sph_binding() {
               "zeta of a damping force -zeta v per unit mass on every flow particle: dynamic relaxation, to bring a "
               "state to rest (e.g. a soil under its own weight before a test); 0: none. It is not physics: keep it "
               "out of a flow's run")
+        .real("sleep_speed", &SphParams::sleep_speed, "m/s", Range::non_negative(), 0.0,
+              "sleeping deposits: a flow particle slower than this for sleep_time, with no faster awake neighbour, "
+              "falls asleep (it stops; its density and pressure stay; its neighbours still feel it), and wakes when "
+              "an awake neighbour within the kernel support moves faster than this or loads it (sleep_wake_layers); "
+              "0: off. Sleepers cost nothing where no awake particle is near. Not with a [structure], moving walls, "
+              "implicit viscosity, an energy EOS or a soil yet")
+        .real("sleep_time", &SphParams::sleep_time, "s", Range::non_negative(), 0.1,
+              "how long a particle must stay slower than sleep_speed before it may fall asleep")
+        .real("sleep_wake_layers", &SphParams::sleep_wake_layers, "1", Range::left_open(0.0, 1e6), 2.0,
+              "a sleeper wakes when an awake neighbour's pressure departs from the sleeper's own, carried "
+              "hydrostatically to the neighbour (p_i + rho0 g.(x_j - x_i)), by more than this many particle layers "
+              "of head, rho0 |g| dp each: new material piled on a deposit, or taken from it")
         .vec3("body_acceleration", &SphParams::body_acceleration, "m/s^2", Range::any(), Real3{0.0, 0.0, -9.81},
               "gravity or any body force per unit mass")
         .integer("reorder_interval", &SphParams::reorder_interval, "1", Range::at_least(0), 25L,

@@ -334,6 +334,33 @@ void check_sph(const Scene& s) {
                            "[[wall_box]] report_force = true (their reactions do not include the implicit viscous "
                            "step yet); allowed there: \"explicit\"");
   }
+  if (sph.sleep_speed > 0.0) {
+    // Sleepers stand still and keep their state (SphSystem::update_sleep). What would move them
+    // without a neighbour's speed or pressure to wake them, or what the frozen state would leave
+    // out of a budget, is refused until it is handled.
+    const std::string key = "sph.sleep_speed";
+    auto refuse = [&](bool bad, const std::string& what) {
+      SPHFDEM_REQUIRE(input, !bad,
+                      s.where(key) << "[sph] sleep_speed = " << sph.sleep_speed << " m/s (sleeping deposits) is not "
+                                   << "available with " << what << " yet; allowed there: sleep_speed = 0 (off)");
+    };
+    refuse(s.structure.has_value(), "a [structure] (its blocks would push sleepers that nothing wakes)");
+    refuse(sph.viscosity_integration == ViscosityIntegration::implicit_euler,
+           "[sph] viscosity_integration = \"implicit\"");
+    refuse(s.material && s.material->rheology == RheologyModel::drucker_prager,
+           "[material] rheology = \"drucker_prager\" (a soil's stress would have to sleep too)");
+    refuse(s.material && s.material->eos == EosModel::us_up && s.material->gruneisen_gamma0 != 0.0,
+           "an EOS that depends on the internal energy (a sleeper's share of the heating would be lost)");
+    for (std::size_t k = 0; k < s.wall_boxes.size(); ++k) {
+      const BoxParams& b = s.wall_boxes[k];
+      refuse(b.velocity[0] != 0.0 || b.velocity[1] != 0.0 || b.velocity[2] != 0.0,
+             "a moving [[wall_box]] (#" + std::to_string(k + 1) + " \"" + b.name + "\")");
+    }
+    const Real3& g = sph.body_acceleration;
+    refuse(g[0] == 0.0 && g[1] == 0.0 && g[2] == 0.0,
+           "no body force (a deposit at rest is one that gravity holds; the wake test measures pressure in layers "
+           "of its head)");
+  }
   for (std::size_t i = 0; i < s.inflows.size(); ++i) {
     const InflowParams& f = s.inflows[i];
     const std::string key = "inflow." + std::to_string(i);

@@ -70,6 +70,10 @@ struct SphParams {
   long implicit_max_iterations = 2000;
   PairViscosity pair_viscosity = PairViscosity::harmonic;  // see sph/pair_shear_rate.hpp
   double velocity_damping = 0.0;  // [1/s]
+  // Sleeping deposits (SphSystem::update_sleep): off while sleep_speed is 0.
+  double sleep_speed = 0.0;        // [m/s]
+  double sleep_time = 0.0;         // [s]
+  double sleep_wake_layers = 0.0;  // [1]
 };
 
 struct DomainParams {

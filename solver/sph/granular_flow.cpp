@@ -181,7 +181,7 @@ void extrapolate_wall_deviator(const ParticleArrays& P, const NeighbourGrid& flu
   const double* normal = work.wall_normal.data();
 #pragma omp parallel for schedule(static)
   for (long w = nf; w < n; ++w) {
-    if (!fluid_grid.marked_near(x[w], y[w], z[w])) continue;
+    if (!fluid_grid.occupied_near(x[w], y[w], z[w])) continue;
     double sw = 0.0, sum[6] = {};
     fluid_grid.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double, double, double, double r2) {
       const double wgt = kernel.w(std::sqrt(r2));

@@ -76,6 +76,10 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
   const NeighbourGrid& fluid_grid = grids.fluid;
   const NeighbourGrid* wall_grid = grids.walls;
   const std::uint32_t* sorted = fluid_grid.sorted().data();
+  // Sleeping deposits (SphSystem::mark_sleepers): pairs of two sleepers are skipped (neither
+  // moves), and an idle sleeper has no other pair.
+  const std::uint8_t* asleep = work.asleep.empty() ? nullptr : work.asleep.data();
+  const std::uint8_t* idle = work.idle.data();
   // Both sides of a pair add to these: they start at zero.
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < nf; ++i) {
@@ -93,6 +97,8 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
   std::array<double, PairSchedule::max_slabs> slab_mu{};
   grids.schedule.run([&](std::uint32_t s, int slab) {
     const long i = sorted[s];
+    const bool sleeper = asleep && asleep[i];
+    if (sleeper && idle[i]) return;
     const double vxi = vx_[i], vyi = vy_[i], vzi = vz_[i], rhoi = rho_[i], mi = mass_[i], voli = volume[i];
     const double pi_term = prho2[i], ci = sound[i], li = lscale_[i];  // p_i / rho_i^2, once per particle
     const double gi = gscale_[i];
@@ -109,6 +115,7 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
     // always_inline: the pair body is large, and a call per pair costs a fifth of the step.
     fluid_grid.for_each_later_neighbour(s, x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
                                                         __attribute__((always_inline)) {
+      if (sleeper && asleep[j]) return;
       const double f = kernel.grad_factor(std::sqrt(r2));
       const double rhoj = rho_[j], mj = mass_[j];
       const double vx = vxi - vx_[j], vy = vyi - vy_[j], vz = vzi - vz_[j];
@@ -167,6 +174,15 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
         ay_[j] -= mi * ty;
         az_[j] -= mi * tz;
       }
+      if (budget && asleep && (sleeper || asleep[j])) {
+        // A sleeper's density does not change: the pressure work through it on the awake one is
+        // booked as a boundary's, -m_a m_s p_s / rho_s^2 F g v_a . x_as, as a fixed wall's
+        // (its continuity share on the awake side is in the awake one's density).
+        if (sleeper)
+          power_wall_[j] += mj * mi * pi_term * f * gscale * (vx_[j] * dx + vy_[j] * dy + vz_[j] * dz);
+        else
+          wall_power += -mj * f * gscale * prho2[j] * (vxi * dx + vyi * dy + vzi * dz);
+      }
       if (budget) {
         // v . (this pair's artificial term) for each side
         const double avq = av * f * gscale;
@@ -216,8 +232,9 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
         de_[j] += mi * e;
       }
     });
-    // Wall pairs: i's share only (walls take no rates; their reactions are wall_reactions').
-    if (wall_grid) {
+    // Wall pairs: i's share only (walls take no rates; their reactions are wall_reactions'). A
+    // sleeper takes none: its rates are set to zero.
+    if (wall_grid && !sleeper) {
       wall_grid->for_each_neighbour(x[i], y[i], z[i], x + nf, y + nf, z + nf,
                                     [&](std::uint32_t jw, double dx, double dy, double dz, double r2)
                                         __attribute__((always_inline)) {

@@ -46,7 +46,9 @@ void NeighbourGrid::build(const double* x, const double* y, const double* z, std
   cell_of_.resize(n);
   sorted_.resize(n);
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-  marked_.assign(cell_start_.size() - 1, 0u);
+  // The marks cost a clear of every cell: only a grid that marks pays it.
+  if (n_marked > 0) marked_.assign(cell_start_.size() - 1, 0u);
+  else marked_.clear();
   for (std::size_t p = 0; p < n; ++p) {
     const std::size_t c = (static_cast<std::size_t>(cell_coord(z[p], 2)) * n_[1] + cell_coord(y[p], 1)) * n_[0] +
                           cell_coord(x[p], 0);
@@ -85,6 +87,38 @@ void NeighbourGrid::build_sparse(const double* x, const double* y, const double*
   for (std::size_t s = 0; s < n; ++s) sorted_key_[s] = key_[sorted_[s]];
   marked_key_.assign(key_.begin(), key_.begin() + static_cast<std::ptrdiff_t>(std::min(n_marked, n)));
   std::sort(marked_key_.begin(), marked_key_.end());
+}
+
+void NeighbourGrid::remark(const std::uint8_t* mark) {
+  const std::size_t n = sorted_.size();
+  if (sparse_) {
+    marked_key_.clear();
+    for (std::size_t s = 0; s < n; ++s)  // sorted_key_ is in ascending order already
+      if (mark[sorted_[s]]) marked_key_.push_back(sorted_key_[s]);
+    return;
+  }
+  marked_.assign(cell_start_.size() - 1, 0u);
+  for (std::size_t p = 0; p < n; ++p)
+    if (mark[p]) ++marked_[cell_of_[p]];
+}
+
+bool NeighbourGrid::occupied_near(double px, double py, double pz) const {
+  int lo[2], hi[2];
+  const int ns = x_segments(px, lo, hi);
+  bool found = false;
+  for_each_row(py, pz, [&](std::size_t row, double, double) {
+    for (int t = 0; t < ns && !found; ++t) {
+      if (sparse_) {
+        const auto it =
+            std::lower_bound(sorted_key_.begin(), sorted_key_.end(), static_cast<std::uint64_t>(row + lo[t]));
+        found = it != sorted_key_.end() && *it < row + hi[t] + 1;
+      } else {
+        found = cell_start_[row + lo[t]] != cell_start_[row + hi[t] + 1];
+      }
+    }
+    return !found;
+  });
+  return found;
 }
 
 bool NeighbourGrid::marked_near_sparse(double px, double py, double pz) const {

@@ -34,8 +34,15 @@ class NeighbourGrid {
                 Form form = Form::automatic);
 
   // Sorts particles 0..n-1 into cells; particles 0..n_marked-1 are counted per cell as well
-  // (the fluid, so that walls far from any fluid can be skipped).
+  // (marked_near finds them).
   void build(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked = 0);
+  // Marks anew, without sorting again: particle p of the last build is marked where mark[p] != 0
+  // (sleeping deposits: the awake particles, sph_system.cpp).
+  void remark(const std::uint8_t* mark);
+
+  // Does any particle of the grid sit in the stencil around point p? (Walls with no fluid near
+  // skip their sums.) The same answer as marked_near with every particle marked.
+  bool occupied_near(double px, double py, double pz) const;
 
   // Cells per kernel support; the stencil reaches this many cells each way.
   static constexpr int reach = 2;
@@ -43,6 +50,7 @@ class NeighbourGrid {
   // Does any marked particle sit in the stencil around point p?
   bool marked_near(double px, double py, double pz) const {
     if (sparse_) return marked_near_sparse(px, py, pz);
+    if (marked_.empty()) return false;  // built with none marked
     bool found = false;
     for_each_cell(px, py, pz, [&](std::size_t cell, double, double, double) {
       found = marked_[cell] != 0;
@@ -155,6 +163,19 @@ class NeighbourGrid {
     return {static_cast<std::uint32_t>(lo - sorted_key_.begin()), static_cast<std::uint32_t>(hi - sorted_key_.begin())};
   }
   bool marked_near_sparse(double px, double py, double pz) const;
+  // The stencil's x segments around px, as visit finds them: cells [lo[t], hi[t]] of each row.
+  int x_segments(double px, int lo[2], int hi[2]) const {
+    const int c0 = cell_coord(px, 0);
+    int ns = 0;
+    for (int di = -reach; di <= reach; ++di) {
+      int i = c0 + di;
+      double sx = 0.0;
+      if (!wrap(i, sx, 0)) continue;
+      if (ns > 0 && hi[ns - 1] + 1 == i) hi[ns - 1] = i;
+      else lo[ns] = hi[ns] = i, ++ns;
+    }
+    return ns;
+  }
   void build_sparse(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked);
   // Visits the stencil of cells around point p in the fixed z, y, x order of offsets, calling
   // g(cell, sx, sy, sz) with the periodic image shift of that cell; g returns false to stop.

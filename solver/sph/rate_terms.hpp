@@ -70,6 +70,11 @@ struct RateWork {
   // Coulomb walls (sph/wall_friction.hpp): mu per wall (-1: no-slip), and each Coulomb wall's
   // normal towards the soil near it (3 per wall; zero for the others and where no soil is near).
   std::vector<double> wall_mu, wall_normal;
+  // Sleeping deposits (SphSystem::mark_sleepers), per fluid particle; empty when the scene has
+  // none. asleep: 1 for a sleeper. idle: 1 for a sleeper with no awake particle, nor a sleeper
+  // next to one, in its stencil: nothing reads what the passes would compute for it, so they
+  // skip it. active: scratch of the marking (awake, or a sleeper next to an awake particle).
+  std::vector<std::uint8_t> asleep, idle, active;
 };
 
 // The velocity the viscous rates see: the step's start velocity with implicit viscosity

@@ -48,6 +48,15 @@ SphSystem::SphSystem(SphSetup setup)
     friction_field_ = p_.add_material_field(specs[0]);
     for (std::size_t k = 1; k < specs.size(); ++k) p_.add_material_field(specs[k]);
   }
+  // Sleeping deposits: their two fields only when the scene asks for them.
+  sleep_ = params_.sleep_speed > 0.0;
+  if (sleep_) {
+    SPHFDEM_REQUIRE(input, !granular_ && !implicit_ && !energy_,
+                    "sleeping deposits ([sph] sleep_speed > 0) need a viscoplastic flow, explicit viscosity and an "
+                    "EOS of the density alone");
+    asleep_field_ = p_.add_material_field({"asleep", "1", field_snapshot | field_checkpoint, 0.0});
+    calm_field_ = p_.add_material_field({"calm_time", "s", field_checkpoint, 0.0});
+  }
   groups_ = std::move(setup.wall_groups);
   next_id_ = static_cast<std::int64_t>(p_.size());
   inflows_ = std::move(setup.inflows);
@@ -183,6 +192,7 @@ void SphSystem::save_state(StateArchive& a, const std::string& prefix) const {
   a.put_real(prefix + "plastic_dissipated", plastic_dissipated_);  // a soil's (granular_flow.hpp)
   if (!coulomb_walls_.empty()) a.put_real(prefix + "wall_frictional_work", wall_frictional_work_);
   a.put_real(prefix + "periodic_wrap_energy", wrap_energy_);
+  if (sleep_) a.put_real(prefix + "sleep_dissipated", sleep_dissipated_);
   a.put(prefix + "wall_force", std::span<const double>(wall_force_));
   a.put_raw(prefix + "wall_group", wall_group_);
   std::vector<double> group_force;
@@ -213,6 +223,7 @@ void SphSystem::restore_state(const StateArchive& a, const std::string& prefix) 
   plastic_dissipated_ = a.real(prefix + "plastic_dissipated");
   if (!coulomb_walls_.empty()) wall_frictional_work_ = a.real(prefix + "wall_frictional_work");
   wrap_energy_ = a.real(prefix + "periodic_wrap_energy");
+  if (sleep_) sleep_dissipated_ = a.real(prefix + "sleep_dissipated");
   a.doubles_into(prefix + "wall_force", wall_force_, true);
   a.raw_into(prefix + "wall_group", wall_group_);
   const std::vector<double> group_force = a.doubles(prefix + "group_force");
@@ -263,6 +274,122 @@ void SphSystem::compute_rates() {
     contact_->normal_forces(P.fluid, P.x.data(), P.y.data(), P.z.data(), P.vx.data(), P.vy.data(), P.vz.data(),
                             P.mass.data(), P.ax.data(), P.ay.data(), P.az.data());
   }
+  if (sleep_) freeze_sleepers();
+}
+
+void SphSystem::mark_sleepers() {
+  ParticleArrays& P = p_;
+  const std::size_t nf = P.fluid;
+  const double* flag = P.material[asleep_field_].values.data();
+  work_.asleep.resize(nf), work_.idle.resize(nf), work_.active.resize(nf);
+  std::uint8_t* asleep = work_.asleep.data();
+  std::uint8_t* idle = work_.idle.data();
+  std::uint8_t* active = work_.active.data();
+  for (std::size_t i = 0; i < nf; ++i) asleep[i] = flag[i] != 0.0, active[i] = flag[i] == 0.0;
+  // First the awake particles are marked: a sleeper with one in its stencil is exposed (awake
+  // particles may read what the passes compute for it). Then the awake and the exposed: a
+  // sleeper with neither in its stencil is idle. An idle sleeper's neighbours within the support
+  // are sleepers that no awake particle reads, so its pairs matter to nobody (the stencil holds
+  // the support, and the relation is symmetric).
+  fluid_grid_.remark(active);
+  const long n = static_cast<long>(nf);
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) idle[i] = asleep[i] && fluid_grid_.marked_near(x[i], y[i], z[i]);  // exposed
+  for (std::size_t i = 0; i < nf; ++i) active[i] = active[i] | idle[i];
+  fluid_grid_.remark(active);
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < n; ++i) idle[i] = asleep[i] && !fluid_grid_.marked_near(x[i], y[i], z[i]);
+}
+
+void SphSystem::freeze_sleepers() {
+  ParticleArrays& P = p_;
+  const long nf = static_cast<long>(P.fluid);
+  const std::uint8_t* asleep = work_.asleep.data();
+  const bool powers = budget_ && work_.power_visc.size() == P.fluid;
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i) {
+    if (!asleep[i]) continue;
+    P.ax[i] = P.ay[i] = P.az[i] = 0.0;
+    P.drho[i] = 0.0;
+    // What the pairs wrote to a sleeper's powers is its own share (its density's diffusion,
+    // terms on its zero velocity): it does not change, so neither does its energy.
+    if (powers) work_.power_visc[i] = work_.power_av[i] = work_.power_delta[i] = work_.power_wall[i] = 0.0;
+  }
+}
+
+std::size_t SphSystem::update_sleep(double dt, double t) {
+  if (!sleep_) return 0;
+  ParticleArrays& P = p_;
+  const std::size_t nf = P.fluid;
+  if (work_.idle.size() != nf) return 0;  // no rates yet
+  double* asleep = P.material[asleep_field_].values.data();
+  double* calm = P.material[calm_field_].values.data();
+  const double vs2 = params_.sleep_speed * params_.sleep_speed;
+  const double rho0 = eos().reference_density();
+  const double gn = std::sqrt(body_[0] * body_[0] + body_[1] * body_[1] + body_[2] * body_[2]);
+  const double wake_dp = params_.sleep_wake_layers * rho0 * gn * params_.dp;
+  const Real3 g = body_;
+  const bool guided = !inflows_.empty();
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+  const std::uint8_t* idle = work_.idle.data();
+  // Is particle i's neighbourhood quiet: every awake neighbour within the support slower than
+  // sleep_speed, and none loading it? The grid of the step's rates holds these positions:
+  // the drift came before the rates, and the kicks after them move no particle.
+  auto quiet = [&](std::size_t i) {
+    bool q = true;
+    fluid_grid_.for_each_neighbour(x[i], y[i], z[i], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double) {
+      if (!q || j == i || asleep[j] != 0.0) return;
+      const double v2 = P.vx[j] * P.vx[j] + P.vy[j] * P.vy[j] + P.vz[j] * P.vz[j];
+      // (dx, dy, dz) = x_i - x_j: the sleeper's pressure carried to j is p_i - rho0 g.(x_i - x_j)
+      const double carried = P.p[i] - rho0 * (g[0] * dx + g[1] * dy + g[2] * dz);
+      q = v2 < vs2 && std::fabs(P.p[j] - carried) <= wake_dp;
+    });
+    return q;
+  };
+  sleep_next_.resize(nf);
+  std::uint8_t* next = sleep_next_.data();
+  const long n = static_cast<long>(nf);
+#pragma omp parallel for schedule(dynamic, 1024)
+  for (long i = 0; i < n; ++i) {
+    const bool was = asleep[i] != 0.0;
+    next[i] = was;
+    if (!was) {
+      const double v2 = P.vx[i] * P.vx[i] + P.vy[i] * P.vy[i] + P.vz[i] * P.vz[i];
+      const bool held = guided && t < P.guided_until[i];  // an inflow's particle is placed, not at rest
+      calm[i] = !held && v2 < vs2 ? calm[i] + dt : 0.0;
+      if (calm[i] >= params_.sleep_time) {
+        next[i] = quiet(static_cast<std::size_t>(i));
+        // Not quiet around: look again after half the sleep time, not at every step (the look
+        // is a neighbour visit, a tenth of a step's cost when most particles are calm).
+        if (!next[i]) calm[i] = 0.5 * params_.sleep_time;
+      }
+    } else if (!idle[i]) {
+      next[i] = quiet(static_cast<std::size_t>(i));  // an idle sleeper has no awake neighbour to wake it
+    }
+  }
+  // Applied after every decision is made: the decisions read the state before the update only.
+  sleep_ke_.assign(nf, 0.0);
+  std::size_t changed = 0;
+  for (std::size_t i = 0; i < nf; ++i) {
+    const bool was = asleep[i] != 0.0;
+    if (next[i] == was) continue;
+    ++changed;
+    asleep[i] = next[i] ? 1.0 : 0.0;
+    calm[i] = 0.0;
+    if (next[i]) {
+      sleep_ke_[i] = kinetic_energy(i);
+      P.vx[i] = P.vy[i] = P.vz[i] = 0.0;
+      P.ax[i] = P.ay[i] = P.az[i] = 0.0;  // the next step's first kick keeps it at rest
+      P.drho[i] = 0.0;
+    }
+  }
+  if (changed > 0) sleep_dissipated_ += pairwise_sum(sleep_ke_);
+  return changed;
 }
 
 RateTerms SphSystem::rate_terms() const {
@@ -316,9 +443,11 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   if (granular_) GranularFlow::pressures(P);  // a soil's pressure is its stress's, -tr(sigma) / 3
   // 2. Neighbour grids: over the fluid (the walls' sums, the pair passes' fluid pairs and their
   // order) and over the walls (the pair passes' wall pairs).
-  // Every fluid particle is marked: walls with no fluid near are skipped through marked_near.
-  fluid_grid_.build(P.x.data(), P.y.data(), P.z.data(), P.fluid, P.fluid);
+  // Walls with no fluid near are skipped through occupied_near; the marks are for sleeping
+  // deposits (mark_sleepers).
+  fluid_grid_.build(P.x.data(), P.y.data(), P.z.data(), P.fluid);
   pair_schedule_.build(fluid_grid_, P.fluid);
+  if (sleep_) mark_sleepers();
   if (P.wall > 0) wall_grid_.build(P.x.data() + P.fluid, P.y.data() + P.fluid, P.z.data() + P.fluid, P.wall);
   // 3. Walls (Adami et al. 2012). With implicit viscosity the viscous rates see the step's start
   // velocity (see predict), and the walls mirror that one for them as well.
@@ -422,7 +551,7 @@ void SphSystem::mirror_weights(const K& kernel) {
   for (long w = nf; w < n; ++w) {
     const std::size_t first = c.wall_col.size();
     double sum = 0.0;
-    if (fluid_grid_.marked_near(x[w], y[w], z[w])) {
+    if (fluid_grid_.occupied_near(x[w], y[w], z[w])) {
       fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double, double, double, double r2) {
         const double wgt = kernel.w(std::sqrt(r2));
         c.wall_col.push_back(j);
@@ -750,6 +879,8 @@ SphDiagnostics SphSystem::diagnostics() const {
     vmax = std::max(vmax, std::sqrt(v2));
   }
   SphDiagnostics d;
+  if (sleep_)
+    for (std::size_t i = 0; i < nf; ++i) d.asleep += P.material[asleep_field_].values[i] != 0.0 ? 1 : 0;
   d.kinetic_energy = pairwise_sum(ke);
   d.viscous_power = viscous_power();
   const double total_mass = pairwise_sum(mass);

@@ -43,6 +43,7 @@ struct SphDiagnostics {
   double mean_vx = 0.0;          // [m/s], fluid mass-weighted
   double mean_speed = 0.0;       // [m/s], fluid mass-weighted |v|
   long isolated = 0;             // fluid particles with no other fluid particle within the kernel support (spray)
+  long asleep = 0;               // sleeping fluid particles ([sph] sleep_speed)
 };
 
 // The flow's share of an energy budget at the last rates. State terms [J]; powers [W], each the
@@ -138,6 +139,21 @@ class SphSystem {
     return any;
   }
   double velocity_damping() const { return params_.velocity_damping; }  // [1/s]
+  // Sleeping deposits ([sph] sleep_speed > 0). Call after each step, before particles leave
+  // (the grid of the step's rates must still hold the positions). An awake particle slower
+  // than sleep_speed for sleep_time, whose awake neighbours within the support are all slower
+  // too and none loads it (below), falls asleep: it stops, its rates stay zero and its density,
+  // pressure and viscosity keep their values, so that awake neighbours feel it as a fixed
+  // particle of the flow. A sleeper wakes when an awake neighbour within the support is faster
+  // than sleep_speed, or when an awake neighbour's pressure departs from the sleeper's carried
+  // hydrostatically to it, p_i + rho0 g.(x_j - x_i), by more than sleep_wake_layers x rho0 |g|
+  // dp (a load piled on, or taken off). Every decision reads the state before the update, so the
+  // result does not depend on the order or the thread count. Returns how many changed state.
+  std::size_t update_sleep(double dt, double t);
+  bool sleeping_deposits() const { return sleep_; }
+  // The kinetic energy the particles had when they fell asleep (below sleep_speed each) [J]: a
+  // dissipation in the budget.
+  double sleep_dissipation() const { return sleep_dissipated_; }
   bool energy_equation() const { return energy_; }
   long long pair_evaluations() const { return pairs_; }
   // Contact with rigid surfaces ([[surface]]) and a structure's faces, or null when the scene
@@ -217,6 +233,10 @@ class SphSystem {
   // Has the material a laminar viscous term (Eq. 21, or a Newtonian mu > 0)?
   bool viscous_material() const { return flow_->viscous(); }
   template <class K> void rates(const K& kernel, const ViscoplasticFlow& material);
+  // Sleeping deposits: the masks of work_ (asleep, idle) from the fluid grid just built, and
+  // after the rates, the sleepers' rates and budget powers set to zero.
+  void mark_sleepers();
+  void freeze_sleepers();
   RateTerms rate_terms() const;  // the terms this scene's rates evaluate
 
   SphParams params_;
@@ -277,6 +297,11 @@ class SphSystem {
   std::size_t removed_ = 0;                           // fluid particles that left the domain
   double removed_mass_ = 0.0, removed_energy_ = 0.0;
   std::vector<char> gone_;                            // scratch of remove_outside
+  bool sleep_ = false;                                // [sph] sleep_speed > 0
+  std::size_t asleep_field_ = 0, calm_field_ = 0;     // in p_.material: 1 when asleep; time below sleep_speed [s]
+  double sleep_dissipated_ = 0.0;                     // see sleep_dissipation
+  std::vector<std::uint8_t> sleep_next_;              // scratch of update_sleep
+  std::vector<double> sleep_ke_;
 };
 
 }  // namespace sphfdem

@@ -54,8 +54,11 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
   const double* volume = work.volume.data();
   const std::uint32_t* sorted = grids.fluid.sorted().data();
   const NeighbourGrid* wall_grid = grids.walls;
+  // Sleeping deposits: an idle sleeper's sums are read by nobody (rate_terms.hpp).
+  const std::uint8_t* idle = work.idle.empty() ? nullptr : work.idle.data();
   grids.schedule.run([&](std::uint32_t s, int) {
     const long i = sorted[s];
+    if (idle && idle[i]) return;
     const double vxi = vx_[i], vyi = vy_[i], vzi = vz_[i], rhoi = rho_[i], mi = mass_[i], voli = volume[i];
     const double gxi = gvx[i], gyi = gvy[i], gzi = gvz[i];
     double drho = 0.0, g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
@@ -135,6 +138,7 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
   long long pairs = 0;
 #pragma omp parallel for schedule(static) reduction(+ : pairs)
   for (long i = 0; i < nf; ++i) {
+    if (idle && idle[i]) continue;  // keeps its last corrections and viscosity; its rates are zero
     const GradientSums& S = work.sums[static_cast<std::size_t>(i)];
     const double rhoi = P.rho[i];
     const long count = static_cast<long>(S.count);

@@ -24,7 +24,7 @@ void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid_, cons
 #pragma omp parallel for schedule(static)
   for (long w = nf; w < n; ++w) {
     // A wall with no fluid within reach is not seen by any fluid particle: skip its sums.
-    if (!fluid_grid_.marked_near(x[w], y[w], z[w])) {
+    if (!fluid_grid_.occupied_near(x[w], y[w], z[w])) {
       P.p[w] = background;
       P.vx[w] = P.wx[w], P.vy[w] = P.wy[w], P.vz[w] = P.wz[w];
       if (start) svx_all[w] = P.wx[w], svy_all[w] = P.wy[w], svz_all[w] = P.wz[w];

@@ -40,7 +40,7 @@ void wall_reactions(const ParticleArrays& P, const NeighbourGrid& fluid_grid_,
 #pragma omp parallel for schedule(static)
   for (long w = nf; w < n; ++w) {
     const int gr = wall_group_[w - nf] = wall_group_of(groups_, P.id[w]);
-    if (gr < 0 || !fluid_grid_.marked_near(x[w], y[w], z[w])) continue;
+    if (gr < 0 || !fluid_grid_.occupied_near(x[w], y[w], z[w])) continue;
     const double rhow = P.rho[w], mw = P.mass[w], pw = prho2[w];
     double fx = 0.0, fy = 0.0, fz = 0.0;
     fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
