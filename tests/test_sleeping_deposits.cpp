@@ -135,6 +135,7 @@ TEST(SleepingDeposits, UnsupportedCombinationsAreRefusedOnTheirKey) {
   };
   refused({"sph.viscosity_integration=\"implicit\""}, "viscosity_integration");
   refused({"sph.body_acceleration=[0.0, 0.0, 0.0]"}, "no body force");
+  refused({"sph.pair_viscosity=\"pair_shear_rate\""}, "pair_shear_rate");
   EXPECT_NO_THROW((void)read_scene(slump_scene, SceneUse::run, {"sph.sleep_speed=0.0", "sph.viscosity_integration=\"implicit\""}));
 }
 

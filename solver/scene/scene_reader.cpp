@@ -347,6 +347,9 @@ void check_sph(const Scene& s) {
     refuse(s.structure.has_value(), "a [structure] (its blocks would push sleepers that nothing wakes)");
     refuse(sph.viscosity_integration == ViscosityIntegration::implicit_euler,
            "[sph] viscosity_integration = \"implicit\"");
+    refuse(sph.pair_viscosity == PairViscosity::pair_shear_rate && s.material &&
+               s.material->rheology == RheologyModel::bingham,
+           "[sph] pair_viscosity = \"pair_shear_rate\" (a sleeper's velocity gradient is not kept)");
     refuse(s.material && s.material->rheology == RheologyModel::drucker_prager,
            "[material] rheology = \"drucker_prager\" (a soil's stress would have to sleep too)");
     refuse(s.material && s.material->eos == EosModel::us_up && s.material->gruneisen_gamma0 != 0.0,

@@ -46,19 +46,27 @@ void NeighbourGrid::build(const double* x, const double* y, const double* z, std
   cell_of_.resize(n);
   sorted_.resize(n);
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-  // The marks cost a clear of every cell: only a grid that marks pays it.
-  if (n_marked > 0) marked_.assign(cell_start_.size() - 1, 0u);
-  else marked_.clear();
   for (std::size_t p = 0; p < n; ++p) {
     const std::size_t c = (static_cast<std::size_t>(cell_coord(z[p], 2)) * n_[1] + cell_coord(y[p], 1)) * n_[0] +
                           cell_coord(x[p], 0);
     cell_of_[p] = static_cast<std::uint32_t>(c);
     ++cell_start_[c + 1];
-    if (p < n_marked) ++marked_[c];
   }
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t p = 0; p < n; ++p) sorted_[fill_[cell_of_[p]]++] = static_cast<std::uint32_t>(p);
+  mark_first(n_marked);
+}
+
+void NeighbourGrid::mark_first(std::size_t n_marked) {
+  if (n_marked == 0) {
+    mark_prefix_.clear();
+    return;
+  }
+  const std::size_t n = sorted_.size();
+  mark_prefix_.resize(n + 1);
+  mark_prefix_[0] = 0;
+  for (std::size_t s = 0; s < n; ++s) mark_prefix_[s + 1] = mark_prefix_[s] + (sorted_[s] < n_marked ? 1u : 0u);
 }
 
 void NeighbourGrid::build_sparse(const double* x, const double* y, const double* z, std::size_t n,
@@ -85,21 +93,14 @@ void NeighbourGrid::build_sparse(const double* x, const double* y, const double*
   }
   sorted_key_.resize(n);
   for (std::size_t s = 0; s < n; ++s) sorted_key_[s] = key_[sorted_[s]];
-  marked_key_.assign(key_.begin(), key_.begin() + static_cast<std::ptrdiff_t>(std::min(n_marked, n)));
-  std::sort(marked_key_.begin(), marked_key_.end());
+  mark_first(n_marked);
 }
 
 void NeighbourGrid::remark(const std::uint8_t* mark) {
   const std::size_t n = sorted_.size();
-  if (sparse_) {
-    marked_key_.clear();
-    for (std::size_t s = 0; s < n; ++s)  // sorted_key_ is in ascending order already
-      if (mark[sorted_[s]]) marked_key_.push_back(sorted_key_[s]);
-    return;
-  }
-  marked_.assign(cell_start_.size() - 1, 0u);
-  for (std::size_t p = 0; p < n; ++p)
-    if (mark[p]) ++marked_[cell_of_[p]];
+  mark_prefix_.resize(n + 1);
+  mark_prefix_[0] = 0;
+  for (std::size_t s = 0; s < n; ++s) mark_prefix_[s + 1] = mark_prefix_[s] + (mark[sorted_[s]] ? 1u : 0u);
 }
 
 bool NeighbourGrid::occupied_near(double px, double py, double pz) const {
@@ -108,35 +109,23 @@ bool NeighbourGrid::occupied_near(double px, double py, double pz) const {
   bool found = false;
   for_each_row(py, pz, [&](std::size_t row, double, double) {
     for (int t = 0; t < ns && !found; ++t) {
-      if (sparse_) {
-        const auto it =
-            std::lower_bound(sorted_key_.begin(), sorted_key_.end(), static_cast<std::uint64_t>(row + lo[t]));
-        found = it != sorted_key_.end() && *it < row + hi[t] + 1;
-      } else {
-        found = cell_start_[row + lo[t]] != cell_start_[row + hi[t] + 1];
-      }
+      const auto [b, e] = cell_range(row + lo[t], row + hi[t] + 1);
+      found = b != e;
     }
     return !found;
   });
   return found;
 }
 
-bool NeighbourGrid::marked_near_sparse(double px, double py, double pz) const {
-  // The stencil's x segments of each row, as for_each_neighbour finds them: any marked key in one?
-  const int c0 = cell_coord(px, 0);
-  int lo[2], hi[2], ns = 0;
-  for (int di = -reach; di <= reach; ++di) {
-    int i = c0 + di;
-    double sx = 0.0;
-    if (!wrap(i, sx, 0)) continue;
-    if (ns > 0 && hi[ns - 1] + 1 == i) hi[ns - 1] = i;
-    else lo[ns] = hi[ns] = i, ++ns;
-  }
+bool NeighbourGrid::marked_near(double px, double py, double pz) const {
+  if (mark_prefix_.empty()) return false;  // none marked
+  int lo[2], hi[2];
+  const int ns = x_segments(px, lo, hi);
   bool found = false;
   for_each_row(py, pz, [&](std::size_t row, double, double) {
     for (int t = 0; t < ns && !found; ++t) {
-      const auto it = std::lower_bound(marked_key_.begin(), marked_key_.end(), static_cast<std::uint64_t>(row + lo[t]));
-      found = it != marked_key_.end() && *it < row + hi[t] + 1;
+      const auto [b, e] = cell_range(row + lo[t], row + hi[t] + 1);
+      found = mark_prefix_[e] != mark_prefix_[b];
     }
     return !found;
   });

@@ -48,16 +48,7 @@ class NeighbourGrid {
   static constexpr int reach = 2;
 
   // Does any marked particle sit in the stencil around point p?
-  bool marked_near(double px, double py, double pz) const {
-    if (sparse_) return marked_near_sparse(px, py, pz);
-    if (marked_.empty()) return false;  // built with none marked
-    bool found = false;
-    for_each_cell(px, py, pz, [&](std::size_t cell, double, double, double) {
-      found = marked_[cell] != 0;
-      return !found;
-    });
-    return found;
-  }
+  bool marked_near(double px, double py, double pz) const;
 
   // Calls f(j, dx, dy, dz, r2) for every particle j within the support of point (px, py, pz),
   // with (dx, dy, dz) = p - x_j (periodic image applied) and r2 = |p - x_j|^2 < support^2.
@@ -162,7 +153,7 @@ class NeighbourGrid {
     const auto hi = std::lower_bound(lo, sorted_key_.end(), static_cast<std::uint64_t>(last));
     return {static_cast<std::uint32_t>(lo - sorted_key_.begin()), static_cast<std::uint32_t>(hi - sorted_key_.begin())};
   }
-  bool marked_near_sparse(double px, double py, double pz) const;
+  void mark_first(std::size_t n_marked);  // particles 0..n_marked-1 of the last build
   // The stencil's x segments around px, as visit finds them: cells [lo[t], hi[t]] of each row.
   int x_segments(double px, int lo[2], int hi[2]) const {
     const int c0 = cell_coord(px, 0);
@@ -235,8 +226,12 @@ class NeighbourGrid {
   Bool3 periodic_{};
   double support2_ = 0.0;
   bool sparse_ = false;
-  std::vector<std::uint32_t> cell_start_, sorted_, cell_of_, fill_, marked_;  // dense form
-  std::vector<std::uint64_t> key_, sorted_key_, marked_key_, radix_scratch_;  // sparse form
+  std::vector<std::uint32_t> cell_start_, sorted_, cell_of_, fill_;  // dense form
+  std::vector<std::uint64_t> key_, sorted_key_, radix_scratch_;      // sparse form
+  // The marks as a count over the sorted order: mark_prefix_[s] marked particles among sorted
+  // positions 0..s-1 (empty: none marked). A run of cells is a run of sorted positions in both
+  // forms, so a stencil row's marks are one difference, without a per-cell array to clear.
+  std::vector<std::uint32_t> mark_prefix_;
   std::vector<std::uint32_t> radix_index_;
 };
 

@@ -71,9 +71,9 @@ struct RateWork {
   // normal towards the soil near it (3 per wall; zero for the others and where no soil is near).
   std::vector<double> wall_mu, wall_normal;
   // Sleeping deposits (SphSystem::mark_sleepers), per fluid particle; empty when the scene has
-  // none. asleep: 1 for a sleeper. idle: 1 for a sleeper with no awake particle, nor a sleeper
-  // next to one, in its stencil: nothing reads what the passes would compute for it, so they
-  // skip it. active: scratch of the marking (awake, or a sleeper next to an awake particle).
+  // none. asleep: 1 for a sleeper (its state and corrections are frozen: the passes compute
+  // only its pairs with awake particles, for their sake). idle: 1 for a sleeper with no awake
+  // particle in its stencil: it has no such pair, and the passes skip it. active: scratch.
   std::vector<std::uint8_t> asleep, idle, active;
 };
 

@@ -54,8 +54,17 @@ SphSystem::SphSystem(SphSetup setup)
     SPHFDEM_REQUIRE(input, !granular_ && !implicit_ && !energy_,
                     "sleeping deposits ([sph] sleep_speed > 0) need a viscoplastic flow, explicit viscosity and an "
                     "EOS of the density alone");
+    SPHFDEM_REQUIRE(input, !pair_rate_,
+                    "sleeping deposits ([sph] sleep_speed > 0) with pair_viscosity = \"pair_shear_rate\": a sleeper's "
+                    "velocity gradient is not kept yet");
     asleep_field_ = p_.add_material_field({"asleep", "1", field_snapshot | field_checkpoint, 0.0});
     calm_field_ = p_.add_material_field({"calm_time", "s", field_checkpoint, 0.0});
+    frozen_tensor_ = params_.kernel_correction && flow_->viscous();  // the viscous term's tensor (rate_terms.hpp)
+    if (frozen_tensor_) {
+      frozen_tensor_field_ = p_.add_material_field({"frozen_tensor_0", "1", field_checkpoint, 1.0});
+      for (int k = 1; k < 6; ++k)
+        p_.add_material_field({"frozen_tensor_" + std::to_string(k), "1", field_checkpoint, k < 3 ? 1.0 : 0.0});
+    }
   }
   groups_ = std::move(setup.wall_groups);
   next_id_ = static_cast<std::int64_t>(p_.size());
@@ -284,24 +293,30 @@ void SphSystem::mark_sleepers() {
   work_.asleep.resize(nf), work_.idle.resize(nf), work_.active.resize(nf);
   std::uint8_t* asleep = work_.asleep.data();
   std::uint8_t* idle = work_.idle.data();
-  std::uint8_t* active = work_.active.data();
-  for (std::size_t i = 0; i < nf; ++i) asleep[i] = flag[i] != 0.0, active[i] = flag[i] == 0.0;
-  // First the awake particles are marked: a sleeper with one in its stencil is exposed (awake
-  // particles may read what the passes compute for it). Then the awake and the exposed: a
-  // sleeper with neither in its stencil is idle. An idle sleeper's neighbours within the support
-  // are sleepers that no awake particle reads, so its pairs matter to nobody (the stencil holds
-  // the support, and the relation is symmetric).
-  fluid_grid_.remark(active);
+  std::uint8_t* awake = work_.active.data();
+  for (std::size_t i = 0; i < nf; ++i) asleep[i] = flag[i] != 0.0, awake[i] = flag[i] == 0.0;
+  // A sleeper with no awake particle in its stencil is idle: none within its support, so no
+  // pair of it matters to anyone this step (the stencil holds the support).
+  fluid_grid_.remark(awake);
   const long n = static_cast<long>(nf);
   const double* x = P.x.data();
   const double* y = P.y.data();
   const double* z = P.z.data();
 #pragma omp parallel for schedule(static)
-  for (long i = 0; i < n; ++i) idle[i] = asleep[i] && fluid_grid_.marked_near(x[i], y[i], z[i]);  // exposed
-  for (std::size_t i = 0; i < nf; ++i) active[i] = active[i] | idle[i];
-  fluid_grid_.remark(active);
-#pragma omp parallel for schedule(static)
   for (long i = 0; i < n; ++i) idle[i] = asleep[i] && !fluid_grid_.marked_near(x[i], y[i], z[i]);
+}
+
+void SphSystem::restore_frozen_corrections() {
+  // The viscous term's correction tensor is a work array, filled by the gradient pass for the
+  // awake only: a sleeper's is the one kept when it fell asleep.
+  ParticleArrays& P = p_;
+  const long nf = static_cast<long>(P.fluid);
+  const std::uint8_t* asleep = work_.asleep.data();
+  double* a = work_.lap_tensor.data();
+#pragma omp parallel for schedule(static)
+  for (long i = 0; i < nf; ++i)
+    if (asleep[i])
+      for (int k = 0; k < 6; ++k) a[6 * i + k] = P.material[frozen_tensor_field_ + static_cast<std::size_t>(k)].values[i];
 }
 
 void SphSystem::freeze_sleepers() {
@@ -386,6 +401,13 @@ std::size_t SphSystem::update_sleep(double dt, double t) {
       P.vx[i] = P.vy[i] = P.vz[i] = 0.0;
       P.ax[i] = P.ay[i] = P.az[i] = 0.0;  // the next step's first kick keeps it at rest
       P.drho[i] = 0.0;
+      P.shear_rate[i] = 0.0;  // it does not shear (E_V); its viscosity stays for its neighbours
+      // Its kernel corrections stay as they are now (gradient_scale and laplacian_scale are its
+      // own fields; the tensor is kept here, from the rates of this step).
+      if (frozen_tensor_) {
+        for (int k = 0; k < 6; ++k)
+          P.material[frozen_tensor_field_ + static_cast<std::size_t>(k)].values[i] = work_.lap_tensor[6 * i + static_cast<std::size_t>(k)];
+      }
     }
   }
   if (changed > 0) sleep_dissipated_ += pairwise_sum(sleep_ke_);
@@ -484,6 +506,7 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   // 4. Fluid: continuity, the velocity gradient and its correction, shear rate and viscosity.
   const PairGrids pair_grids{fluid_grid_, P.wall > 0 ? &wall_grid_ : nullptr, pair_schedule_};
   long long pairs = velocity_gradient_and_continuity(P, pair_grids, kernel, terms, material, viscous_velocity, work_);
+  if (sleep_ && terms.tensor) restore_frozen_corrections();
   if (granular_) {
     granular_->stress_rates(P, work_);
     if (granular_->stress_diffusion() > 0.0)

@@ -143,8 +143,8 @@ class SphSystem {
   // (the grid of the step's rates must still hold the positions). An awake particle slower
   // than sleep_speed for sleep_time, whose awake neighbours within the support are all slower
   // too and none loads it (below), falls asleep: it stops, its rates stay zero and its density,
-  // pressure and viscosity keep their values, so that awake neighbours feel it as a fixed
-  // particle of the flow. A sleeper wakes when an awake neighbour within the support is faster
+  // pressure, viscosity and kernel corrections keep their values, so that awake neighbours feel
+  // it as a fixed particle of the flow. A sleeper wakes when an awake neighbour within the support is faster
   // than sleep_speed, or when an awake neighbour's pressure departs from the sleeper's carried
   // hydrostatically to it, p_i + rho0 g.(x_j - x_i), by more than sleep_wake_layers x rho0 |g|
   // dp (a load piled on, or taken off). Every decision reads the state before the update, so the
@@ -237,6 +237,7 @@ class SphSystem {
   // after the rates, the sleepers' rates and budget powers set to zero.
   void mark_sleepers();
   void freeze_sleepers();
+  void restore_frozen_corrections();
   RateTerms rate_terms() const;  // the terms this scene's rates evaluate
 
   SphParams params_;
@@ -299,6 +300,8 @@ class SphSystem {
   std::vector<char> gone_;                            // scratch of remove_outside
   bool sleep_ = false;                                // [sph] sleep_speed > 0
   std::size_t asleep_field_ = 0, calm_field_ = 0;     // in p_.material: 1 when asleep; time below sleep_speed [s]
+  bool frozen_tensor_ = false;                        // the viscous term's correction tensor is kept for sleepers
+  std::size_t frozen_tensor_field_ = 0;               // its first of 6 fields in p_.material
   double sleep_dissipated_ = 0.0;                     // see sleep_dissipation
   std::vector<std::uint8_t> sleep_next_;              // scratch of update_sleep
   std::vector<double> sleep_ke_;

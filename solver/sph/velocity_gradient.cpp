@@ -54,11 +54,14 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
   const double* volume = work.volume.data();
   const std::uint32_t* sorted = grids.fluid.sorted().data();
   const NeighbourGrid* wall_grid = grids.walls;
-  // Sleeping deposits: an idle sleeper's sums are read by nobody (rate_terms.hpp).
-  const std::uint8_t* idle = work.idle.empty() ? nullptr : work.idle.data();
+  // Sleeping deposits (rate_terms.hpp): a sleeper's corrections and viscosity are frozen, so
+  // only its pairs with awake particles are summed, for their sake; an idle one has none.
+  const std::uint8_t* asleep = work.asleep.empty() ? nullptr : work.asleep.data();
+  const std::uint8_t* idle = work.idle.data();
   grids.schedule.run([&](std::uint32_t s, int) {
     const long i = sorted[s];
-    if (idle && idle[i]) return;
+    const bool sleeper = asleep && asleep[i];
+    if (sleeper && idle[i]) return;
     const double vxi = vx_[i], vyi = vy_[i], vzi = vz_[i], rhoi = rho_[i], mi = mass_[i], voli = volume[i];
     const double gxi = gvx[i], gyi = gvy[i], gzi = gvz[i];
     double drho = 0.0, g00 = 0, g01 = 0, g02 = 0, g10 = 0, g11 = 0, g12 = 0, g20 = 0, g21 = 0, g22 = 0;
@@ -67,6 +70,7 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
     double count = 0;
     grids.fluid.for_each_later_neighbour(s, x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
                                                         __attribute__((always_inline)) {
+      if (sleeper && asleep[j]) return;
       ++count;
       GradientSums& J = sums[j];
       J.count += 1.0;
@@ -104,8 +108,8 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
         moments_of[j].add(vfj / (r2 + eta2), dx, dy, dz);
       }
     });
-    // Walls: i's share only.
-    if (wall_grid) {
+    // Walls: i's share only (none for a sleeper).
+    if (wall_grid && !sleeper) {
       wall_grid->for_each_neighbour(x[i], y[i], z[i], x + nf, y + nf, z + nf,
                                     [&](std::uint32_t jw, double dx, double dy, double dz, double r2)
                                         __attribute__((always_inline)) {
@@ -138,7 +142,7 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
   long long pairs = 0;
 #pragma omp parallel for schedule(static) reduction(+ : pairs)
   for (long i = 0; i < nf; ++i) {
-    if (idle && idle[i]) continue;  // keeps its last corrections and viscosity; its rates are zero
+    if (asleep && asleep[i]) continue;  // keeps its corrections and viscosity; its rates are zero
     const GradientSums& S = work.sums[static_cast<std::size_t>(i)];
     const double rhoi = P.rho[i];
     const long count = static_cast<long>(S.count);

@@ -11,6 +11,7 @@
 #include "harness/case_tools.hpp"
 #include "harness/report.hpp"
 #include "io/csv_series.hpp"
+#include "io/hdf5_snapshot.hpp"
 #include "io/json_file.hpp"
 #include "model/model.hpp"
 #include "scene/scene.hpp"
@@ -322,17 +323,112 @@ int bench_g62_window(const BenchOptions& o) {
   return 0;
 }
 
+// Sleeping deposits ([sph] sleep_speed, issue 16 item 4): what they save on a settling case and
+// how far the deposit moves. The case is tests/data/sleeping_slump.toml at dp = 1/60 m (1728
+// particles): a Bingham column slumps and comes to rest by about 0.5 s, a jet strikes the
+// deposit from 0.6 to 0.75 s and it settles again by 1.2 s. The awake and the sleeping run
+// alternate, `repeats` times each; the deposit (the largest distance of a particle's edge from
+// the column's axis, and its top) is compared with the awake run's, against one dp.
+int bench_sleeping(const BenchOptions& o) {
+  const auto scene_file = o.root / "tests" / "data" / "sleeping_slump.toml";
+  const auto out = o.reports_dir / "benchmarks" / "sleeping";
+  std::filesystem::remove_all(out);
+  std::filesystem::create_directories(out);
+  const double dp = o.quick ? 0.025 : 1.0 / 60.0;
+  const double sleep_speed = read_scene(scene_file).sph->sleep_speed;
+  struct Measured {
+    std::vector<double> stepping;
+    double radius = 0.0, top = 0.0, imbalance = 0.0, scale = 0.0, asleep_fraction = 0.0;
+    long steps = 0, particles = 0;
+    std::string hash;
+  };
+  Measured awake, sleeping;
+  for (int rep = 0; rep < o.repeats; ++rep) {
+    for (Measured* m : {&awake, &sleeping}) {
+      const bool on = m == &sleeping;
+      const Scene scene = read_scene(scene_file, SceneUse::run,
+                                     {"sph.dp=" + num(dp), "sph.sleep_speed=" + num(on ? sleep_speed : 0.0)});
+      RunOptions ro;
+      ro.quiet = true;
+      ro.threads = 0;
+      ro.out_dir = out / (on ? "sleeping" : "awake");
+      const RunSummary s = run_scene(scene, ro);
+      m->stepping.push_back(s.record["stepping_s"].get<double>());
+      m->steps = s.steps, m->hash = s.state_hash, m->particles = s.record["fluid_particles"].get<long>();
+      if (rep > 0) continue;
+      std::vector<std::filesystem::path> snaps;
+      for (const auto& e : std::filesystem::directory_iterator(ro.out_dir / "snapshots"))
+        if (e.path().extension() == ".h5") snaps.push_back(e.path());
+      std::sort(snaps.begin(), snaps.end());
+      const std::vector<double> x = read_hdf5_dataset(snaps.back(), "/nodes/position").values;
+      const std::vector<double> wall = read_hdf5_dataset(snaps.back(), "/nodes/wall").values;
+      for (std::size_t i = 0; i < wall.size(); ++i) {
+        if (wall[i] != 0.0) continue;
+        m->radius = std::max(m->radius, std::hypot(x[3 * i], x[3 * i + 1]) + 0.5 * dp);
+        m->top = std::max(m->top, x[3 * i + 2] + 0.5 * dp);
+      }
+      const CsvTable t = read_csv(ro.out_dir / "series.csv");
+      m->imbalance = t.values("energy_imbalance [J]").back();
+      m->scale = t.values("energy_scale [J]").back();
+      if (on) {  // the particle-rows asleep over all particle-rows
+        const auto a = t.values("sleeping_particles"), n = t.values("fluid_particles");
+        double sa = 0.0, sn = 0.0;
+        for (std::size_t k = 0; k < a.size(); ++k) sa += a[k], sn += n[k];
+        m->asleep_fraction = sn > 0.0 ? sa / sn : 0.0;
+      }
+    }
+  }
+  std::filesystem::remove_all(out / "awake");
+  std::filesystem::remove_all(out / "sleeping");
+  const double ta = median(awake.stepping), ts = median(sleeping.stepping);
+  write_json(out / "result.json",
+             {{"benchmark", "sleeping"},
+              {"program", program_info()},
+              {"cores", omp_get_num_procs()},
+              {"threads", omp_get_max_threads()},
+              {"description", "a Bingham slump that settles, is struck by a jet and settles again "
+                              "(tests/data/sleeping_slump.toml at dp = " + num(dp) + " m), awake and with sleep_speed = " +
+                              num(sleep_speed) + " m/s, run alternately"},
+              {"dp", dp},
+              {"sleep_speed", sleep_speed},
+              {"repeats", o.repeats},
+              {"particles", sleeping.particles},
+              {"steps_awake", awake.steps},
+              {"steps_sleeping", sleeping.steps},
+              {"stepping_s_awake", ta},
+              {"stepping_s_sleeping", ts},
+              {"stepping_runs_awake", awake.stepping},
+              {"stepping_runs_sleeping", sleeping.stepping},
+              {"speedup", ta / ts},
+              {"asleep_fraction_of_particle_rows", sleeping.asleep_fraction},
+              {"radius_awake", awake.radius},
+              {"radius_sleeping", sleeping.radius},
+              {"top_awake", awake.top},
+              {"top_sleeping", sleeping.top},
+              {"radius_difference_over_dp", std::fabs(sleeping.radius - awake.radius) / dp},
+              {"top_difference_over_dp", std::fabs(sleeping.top - awake.top) / dp},
+              {"energy_imbalance_over_scale_awake", std::fabs(awake.imbalance) / awake.scale},
+              {"energy_imbalance_over_scale_sleeping", std::fabs(sleeping.imbalance) / sleeping.scale}});
+  std::fprintf(stderr,
+               "[bench] sleeping: %ld particles, awake %.2f s, sleeping %.2f s (x%.2f; %.0f %% of particle-rows asleep); "
+               "deposit radius %.4f / %.4f m, top %.4f / %.4f m (dp %.4f m)\n",
+               sleeping.particles, ta, ts, ta / ts, 100.0 * sleeping.asleep_fraction, awake.radius, sleeping.radius,
+               awake.top, sleeping.top, dp);
+  return 0;
+}
+
 }  // namespace
 
 int run_benchmarks(const std::vector<std::string>& names, const BenchOptions& options) {
-  const std::vector<std::string> known = {"dambreak", "cfl_sweep", "fdem_dam", "g62_window"};
+  const std::vector<std::string> known = {"dambreak", "cfl_sweep", "fdem_dam", "sleeping", "g62_window"};
   const std::vector<std::string> selected = names.empty() ? known : names;
   for (const auto& n : selected) {
     SPHFDEM_REQUIRE(input, std::find(known.begin(), known.end(), n) != known.end(),
-                    "unknown benchmark \"" << n << "\"; known: dambreak, cfl_sweep, fdem_dam, g62_window");
+                    "unknown benchmark \"" << n << "\"; known: dambreak, cfl_sweep, fdem_dam, sleeping, g62_window");
     if (n == "dambreak") bench_dambreak(options);
     if (n == "cfl_sweep") bench_cfl_sweep(options);
     if (n == "fdem_dam") bench_fdem_dam(options);
+    if (n == "sleeping") bench_sleeping(options);
     if (n == "g62_window") bench_g62_window(options);
   }
   return 0;

@@ -499,6 +499,25 @@ SummaryStatus write_summary_and_report(const std::filesystem::path& reports_dir)
        << fmt(b["cost_per_element_step_largest_over_smallest"].get<double>())
        << "; 2 threads over 1 on the finest: " << fmt(b["speedup_2_threads_largest"].get<double>()) << ".\n";
   }
+  const auto sleeping = reports_dir / "benchmarks" / "sleeping" / "result.json";
+  if (std::filesystem::exists(sleeping)) {
+    const auto b = read_json(sleeping);
+    md << "\n## Benchmark: sleeping deposits\n\n" << b["description"].get<std::string>() << "; medians of "
+       << b["repeats"] << " runs each on " << b["threads"] << " threads (revision "
+       << b["program"]["git_revision"].get<std::string>() << ").\n\n"
+       << "| | stepping [s] | steps | deposit radius [m] | deposit top [m] | energy imbalance / scale |\n|---|---|---|---|---|---|\n"
+       << "| awake | " << fmt(b["stepping_s_awake"].get<double>()) << " | " << b["steps_awake"] << " | "
+       << fmt(b["radius_awake"].get<double>()) << " | " << fmt(b["top_awake"].get<double>()) << " | "
+       << fmt(b["energy_imbalance_over_scale_awake"].get<double>()) << " |\n"
+       << "| sleep_speed " << fmt(b["sleep_speed"].get<double>()) << " m/s | " << fmt(b["stepping_s_sleeping"].get<double>())
+       << " | " << b["steps_sleeping"] << " | " << fmt(b["radius_sleeping"].get<double>()) << " | "
+       << fmt(b["top_sleeping"].get<double>()) << " | " << fmt(b["energy_imbalance_over_scale_sleeping"].get<double>())
+       << " |\n\nSpeed-up " << fmt(b["speedup"].get<double>()) << "; "
+       << fmt(100.0 * b["asleep_fraction_of_particle_rows"].get<double>())
+       << " % of the particle-rows asleep; the deposit's radius and top differ from the awake run's by "
+       << fmt(b["radius_difference_over_dp"].get<double>()) << " and " << fmt(b["top_difference_over_dp"].get<double>())
+       << " dp (dp = " << fmt(b["dp"].get<double>()) << " m).\n";
+  }
   const auto g62 = reports_dir / "benchmarks" / "g62_window" / "result.json";
   if (std::filesystem::exists(g62)) {
     const auto b = read_json(g62);
