@@ -46,6 +46,13 @@ void PairSchedule::build(const NeighbourGrid& grid, std::size_t n) {
   for (int k = 0; k < coloured; ++k) phases_[k % 3].push_back(k);
   for (int k = coloured; k < slabs; ++k) phases_.push_back({k});
   std::erase_if(phases_, [](const std::vector<int>& p) { return p.empty(); });
+  // Within a phase the slabs write no particle in common, so the order they are handed out in
+  // changes no sum: the largest go first, and the small ones fill the gaps at the end of the
+  // phase, when a thread would otherwise wait for the other's last large slab.
+  for (std::vector<int>& phase : phases_)
+    std::stable_sort(phase.begin(), phase.end(), [&](int a, int b) {
+      return slab_start_[a + 1] - slab_start_[a] > slab_start_[b + 1] - slab_start_[b];
+    });
 }
 
 }  // namespace sphfdem

@@ -6,7 +6,8 @@
 // The particles of a built NeighbourGrid are cut into slabs along one axis, each at least two
 // cells (one kernel support) thick, so that a particle's neighbours lie in its own slab or the
 // next one on either side. Slabs are coloured 0, 1, 2 in turn; the slabs of one colour write no
-// particle in common and run in parallel, one colour after the other. Within a slab the
+// particle in common and run in parallel, one colour after the other, the largest slabs of a
+// colour handed out first (the order within a colour changes no sum). Within a slab the
 // particles run in the grid's sorted order. The slabs, their colours and the order inside them
 // depend on the particles' positions only, never on the threads: a particle's sum is built in
 // one fixed order (DESIGN.md §4), while the threads take whole slabs as they come free.
