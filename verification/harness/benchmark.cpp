@@ -22,6 +22,11 @@ namespace {
 
 std::string num(double v) { return toml_number(v); }
 std::string vec(double a, double b, double c) { return toml_vec3(a, b, c); }
+std::string short_num(double v) {  // for prose: four significant digits
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -387,8 +392,8 @@ int bench_sleeping(const BenchOptions& o) {
               {"cores", omp_get_num_procs()},
               {"threads", omp_get_max_threads()},
               {"description", "a Bingham slump that settles, is struck by a jet and settles again "
-                              "(tests/data/sleeping_slump.toml at dp = " + num(dp) + " m), awake and with sleep_speed = " +
-                              num(sleep_speed) + " m/s, run alternately"},
+                              "(tests/data/sleeping_slump.toml at dp = " + short_num(dp) + " m), awake and with sleep_speed = " +
+                              short_num(sleep_speed) + " m/s, run alternately"},
               {"dp", dp},
               {"sleep_speed", sleep_speed},
               {"repeats", o.repeats},
