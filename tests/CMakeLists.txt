@@ -220,6 +220,9 @@ endif()
 add_test(NAME benchmark_dambreak_smoke
   COMMAND ${SPHFDEM_BIN} bench dambreak --quick --repeats 1 --reports ${CMAKE_BINARY_DIR}/bench-reports)
 set_tests_properties(benchmark_dambreak_smoke PROPERTIES LABELS benchmark RUN_SERIAL TRUE TIMEOUT 900)
+add_test(NAME benchmark_sleeping_smoke
+  COMMAND ${SPHFDEM_BIN} bench sleeping --quick --repeats 1 --reports ${CMAKE_BINARY_DIR}/bench-reports)
+set_tests_properties(benchmark_sleeping_smoke PROPERTIES LABELS benchmark RUN_SERIAL TRUE TIMEOUT 900)
 
 # --- the include rule of solver/ (scripts/check_layering.cmake): arrows point down, no cycles --
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -P ${CMAKE_SOURCE_DIR}/scripts/check_layering.cmake)
