@@ -294,9 +294,15 @@ void SphSystem::mark_sleepers() {
   std::uint8_t* asleep = work_.asleep.data();
   std::uint8_t* idle = work_.idle.data();
   std::uint8_t* awake = work_.active.data();
-  for (std::size_t i = 0; i < nf; ++i) asleep[i] = flag[i] != 0.0, awake[i] = flag[i] == 0.0;
+  std::size_t awake_count = 0;
+  for (std::size_t i = 0; i < nf; ++i) asleep[i] = flag[i] != 0.0, awake[i] = flag[i] == 0.0, awake_count += awake[i];
   // A sleeper with no awake particle in its stencil is idle: none within its support, so no
-  // pair of it matters to anyone this step (the stencil holds the support).
+  // pair of it matters to anyone this step (the stencil holds the support). With nobody awake,
+  // every sleeper is idle without asking the grid (a deposit asleep all over).
+  if (awake_count == 0) {
+    std::copy(asleep, asleep + nf, idle);
+    return;
+  }
   fluid_grid_.remark(awake);
   const long n = static_cast<long>(nf);
   const double* x = P.x.data();
