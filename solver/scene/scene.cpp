@@ -223,10 +223,11 @@ const SectionBinding<SphParams>& sph_binding() {
               "out of a flow's run")
         .real("sleep_speed", &SphParams::sleep_speed, "m/s", Range::non_negative(), 0.0,
               "sleeping deposits: a flow particle slower than this for sleep_time, with no faster awake neighbour, "
-              "falls asleep (it stops; its density and pressure stay; its neighbours still feel it), and wakes when "
-              "an awake neighbour within the kernel support moves faster than this or loads it (sleep_wake_layers); "
-              "0: off. Sleepers cost nothing where no awake particle is near. Not with a [structure], moving walls, "
-              "implicit viscosity, an energy EOS or a soil yet")
+              "falls asleep (it stops; its density, pressure, viscosity and kernel corrections stay; its neighbours "
+              "still feel it), and wakes when an awake neighbour within the kernel support moves faster than this or "
+              "loads it (sleep_wake_layers); 0: off. Sleepers cost nothing where no awake particle is near. Not with "
+              "a [structure], moving walls, implicit viscosity, pair_viscosity = pair_shear_rate, an energy EOS, a "
+              "soil, or no body force yet")
         .real("sleep_time", &SphParams::sleep_time, "s", Range::non_negative(), 0.1,
               "how long a particle must stay slower than sleep_speed before it may fall asleep")
         .real("sleep_wake_layers", &SphParams::sleep_wake_layers, "1", Range::left_open(0.0, 1e6), 2.0,

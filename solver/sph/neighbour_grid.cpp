@@ -63,10 +63,7 @@ void NeighbourGrid::mark_first(std::size_t n_marked) {
     mark_prefix_.clear();
     return;
   }
-  const std::size_t n = sorted_.size();
-  mark_prefix_.resize(n + 1);
-  mark_prefix_[0] = 0;
-  for (std::size_t s = 0; s < n; ++s) mark_prefix_[s + 1] = mark_prefix_[s] + (sorted_[s] < n_marked ? 1u : 0u);
+  fill_marks([&](std::uint32_t p) { return p < n_marked; });
 }
 
 void NeighbourGrid::build_sparse(const double* x, const double* y, const double* z, std::size_t n,
@@ -97,39 +94,16 @@ void NeighbourGrid::build_sparse(const double* x, const double* y, const double*
 }
 
 void NeighbourGrid::remark(const std::uint8_t* mark) {
-  const std::size_t n = sorted_.size();
-  mark_prefix_.resize(n + 1);
-  mark_prefix_[0] = 0;
-  for (std::size_t s = 0; s < n; ++s) mark_prefix_[s + 1] = mark_prefix_[s] + (mark[sorted_[s]] ? 1u : 0u);
+  fill_marks([&](std::uint32_t p) { return mark[p] != 0; });
 }
 
 bool NeighbourGrid::occupied_near(double px, double py, double pz) const {
-  int lo[2], hi[2];
-  const int ns = x_segments(px, lo, hi);
-  bool found = false;
-  for_each_row(py, pz, [&](std::size_t row, double, double) {
-    for (int t = 0; t < ns && !found; ++t) {
-      const auto [b, e] = cell_range(row + lo[t], row + hi[t] + 1);
-      found = b != e;
-    }
-    return !found;
-  });
-  return found;
+  return any_segment(px, py, pz, [](std::uint32_t b, std::uint32_t e) { return b != e; });
 }
 
 bool NeighbourGrid::marked_near(double px, double py, double pz) const {
   if (mark_prefix_.empty()) return false;  // none marked
-  int lo[2], hi[2];
-  const int ns = x_segments(px, lo, hi);
-  bool found = false;
-  for_each_row(py, pz, [&](std::size_t row, double, double) {
-    for (int t = 0; t < ns && !found; ++t) {
-      const auto [b, e] = cell_range(row + lo[t], row + hi[t] + 1);
-      found = mark_prefix_[e] != mark_prefix_[b];
-    }
-    return !found;
-  });
-  return found;
+  return any_segment(px, py, pz, [&](std::uint32_t b, std::uint32_t e) { return mark_prefix_[e] != mark_prefix_[b]; });
 }
 
 }  // namespace sphfdem

@@ -154,6 +154,29 @@ class NeighbourGrid {
     return {static_cast<std::uint32_t>(lo - sorted_key_.begin()), static_cast<std::uint32_t>(hi - sorted_key_.begin())};
   }
   void mark_first(std::size_t n_marked);  // particles 0..n_marked-1 of the last build
+  // mark_prefix_ over the sorted order, particle p marked where marked(p).
+  template <class M>
+  void fill_marks(M&& marked) {
+    const std::size_t n = sorted_.size();
+    mark_prefix_.resize(n + 1);
+    mark_prefix_[0] = 0;
+    for (std::size_t s = 0; s < n; ++s) mark_prefix_[s + 1] = mark_prefix_[s] + (marked(sorted_[s]) ? 1u : 0u);
+  }
+  // Is test(b, e) true for the sorted range [b, e) of any x segment of a stencil row around p?
+  template <class T>
+  bool any_segment(double px, double py, double pz, T&& test) const {
+    int lo[2], hi[2];
+    const int ns = x_segments(px, lo, hi);
+    bool found = false;
+    for_each_row(py, pz, [&](std::size_t row, double, double) {
+      for (int t = 0; t < ns && !found; ++t) {
+        const auto [b, e] = cell_range(row + lo[t], row + hi[t] + 1);
+        found = test(b, e);
+      }
+      return !found;
+    });
+    return found;
+  }
   // The stencil's x segments around px, as visit finds them: cells [lo[t], hi[t]] of each row.
   int x_segments(double px, int lo[2], int hi[2]) const {
     const int c0 = cell_coord(px, 0);

@@ -73,8 +73,9 @@ struct RateWork {
   // Sleeping deposits (SphSystem::mark_sleepers), per fluid particle; empty when the scene has
   // none. asleep: 1 for a sleeper (its state and corrections are frozen: the passes compute
   // only its pairs with awake particles, for their sake). idle: 1 for a sleeper with no awake
-  // particle in its stencil: it has no such pair, and the passes skip it. active: scratch.
-  std::vector<std::uint8_t> asleep, idle, active;
+  // particle in its stencil: it has no such pair, and the passes skip it. awake: the marks of
+  // the grid for that test.
+  std::vector<std::uint8_t> asleep, idle, awake;
 };
 
 // The velocity the viscous rates see: the step's start velocity with implicit viscosity

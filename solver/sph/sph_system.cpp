@@ -48,7 +48,7 @@ SphSystem::SphSystem(SphSetup setup)
     friction_field_ = p_.add_material_field(specs[0]);
     for (std::size_t k = 1; k < specs.size(); ++k) p_.add_material_field(specs[k]);
   }
-  // Sleeping deposits: their two fields only when the scene asks for them.
+  // Sleeping deposits: their fields only when the scene asks for them.
   sleep_ = params_.sleep_speed > 0.0;
   if (sleep_) {
     SPHFDEM_REQUIRE(input, !granular_ && !implicit_ && !energy_,
@@ -59,8 +59,7 @@ SphSystem::SphSystem(SphSetup setup)
                     "velocity gradient is not kept yet");
     asleep_field_ = p_.add_material_field({"asleep", "1", field_snapshot | field_checkpoint, 0.0});
     calm_field_ = p_.add_material_field({"calm_time", "s", field_checkpoint, 0.0});
-    frozen_tensor_ = params_.kernel_correction && flow_->viscous();  // the viscous term's tensor (rate_terms.hpp)
-    if (frozen_tensor_) {
+    if (tensor_correction()) {  // the viscous term's tensor is a work array: a sleeper keeps its own
       frozen_tensor_field_ = p_.add_material_field({"frozen_tensor_0", "1", field_checkpoint, 1.0});
       for (int k = 1; k < 6; ++k)
         p_.add_material_field({"frozen_tensor_" + std::to_string(k), "1", field_checkpoint, k < 3 ? 1.0 : 0.0});
@@ -290,10 +289,10 @@ void SphSystem::mark_sleepers() {
   ParticleArrays& P = p_;
   const std::size_t nf = P.fluid;
   const double* flag = P.material[asleep_field_].values.data();
-  work_.asleep.resize(nf), work_.idle.resize(nf), work_.active.resize(nf);
+  work_.asleep.resize(nf), work_.idle.resize(nf), work_.awake.resize(nf);
   std::uint8_t* asleep = work_.asleep.data();
   std::uint8_t* idle = work_.idle.data();
-  std::uint8_t* awake = work_.active.data();
+  std::uint8_t* awake = work_.awake.data();
   std::size_t awake_count = 0;
   for (std::size_t i = 0; i < nf; ++i) asleep[i] = flag[i] != 0.0, awake[i] = flag[i] == 0.0, awake_count += awake[i];
   // A sleeper with no awake particle in its stencil is idle: none within its support, so no
@@ -410,7 +409,7 @@ std::size_t SphSystem::update_sleep(double dt, double t) {
       P.shear_rate[i] = 0.0;  // it does not shear (E_V); its viscosity stays for its neighbours
       // Its kernel corrections stay as they are now (gradient_scale and laplacian_scale are its
       // own fields; the tensor is kept here, from the rates of this step).
-      if (frozen_tensor_) {
+      if (tensor_correction()) {
         for (int k = 0; k < 6; ++k)
           P.material[frozen_tensor_field_ + static_cast<std::size_t>(k)].values[i] = work_.lap_tensor[6 * i + static_cast<std::size_t>(k)];
       }
@@ -450,7 +449,7 @@ RateTerms SphSystem::rate_terms() const {
     t.artificial_stress_exponent = granular_->artificial_stress_exponent();
     t.w_dp = kernel_type_ == KernelType::cubic_spline ? CubicSplineKernel(h_).w(params_.dp) : WendlandC2Kernel(h_).w(params_.dp);
   }
-  t.tensor = t.correct && t.viscous;
+  t.tensor = tensor_correction();
   t.implicit = implicit_ && t.viscous;
   t.pair_rate = pair_rate_;
   t.budget = budget_;

@@ -232,6 +232,8 @@ class SphSystem {
   double stored_energy(std::size_t i) const { return p_.mass[i] * eos().stored_energy(p_.rho[i], p_.e[i]); }
   // Has the material a laminar viscous term (Eq. 21, or a Newtonian mu > 0)?
   bool viscous_material() const { return flow_->viscous(); }
+  // The viscous term's tensor renormalisation (kernel correction of a viscous material).
+  bool tensor_correction() const { return params_.kernel_correction && viscous_material(); }
   template <class K> void rates(const K& kernel, const ViscoplasticFlow& material);
   // Sleeping deposits: the masks of work_ (asleep, idle) from the fluid grid just built, and
   // after the rates, the sleepers' rates and budget powers set to zero.
@@ -300,8 +302,7 @@ class SphSystem {
   std::vector<char> gone_;                            // scratch of remove_outside
   bool sleep_ = false;                                // [sph] sleep_speed > 0
   std::size_t asleep_field_ = 0, calm_field_ = 0;     // in p_.material: 1 when asleep; time below sleep_speed [s]
-  bool frozen_tensor_ = false;                        // the viscous term's correction tensor is kept for sleepers
-  std::size_t frozen_tensor_field_ = 0;               // its first of 6 fields in p_.material
+  std::size_t frozen_tensor_field_ = 0;               // a sleeper's viscous correction tensor: the first of 6 fields in p_.material
   double sleep_dissipated_ = 0.0;                     // see sleep_dissipation
   std::vector<std::uint8_t> sleep_next_;              // scratch of update_sleep
   std::vector<double> sleep_ke_;
