@@ -291,6 +291,70 @@ TEST(NeighbourGrid, MatchesBruteForceWithPeriodicWrap) {
   }
 }
 
+// The stencil is pruned by distance (cells and rows beyond the support are skipped). In a
+// closed box with particles and probes outside it, which the grid clamps into its edge cells,
+// the neighbours and their order must still be those of the full 5 x 5 x 5 stencil, cell by cell;
+// and has_other_within must agree with a brute-force search.
+TEST(NeighbourGrid, PrunedStencilKeepsEveryNeighbourAndItsOrderOutsideAClosedBox) {
+  const std::size_t n = 6000;
+  const Real3 lo{0.0, 0.0, 0.0}, hi{1.0, 0.8, 0.9};
+  const double support = 0.2;
+  Random rng(41);
+  std::vector<double> x(n), y(n), z(n);
+  // most just around the box, a few scattered far outside it (some of them alone)
+  for (std::size_t i = 0; i < n; ++i) {
+    const double out = i % 30 == 0 ? 0.3 : 0.05;
+    x[i] = rng.uniform(-out, 1.0 + out), y[i] = rng.uniform(-out, 0.8 + out), z[i] = rng.uniform(-out, 0.9 + out);
+  }
+  for (const auto form : {NeighbourGrid::Form::dense, NeighbourGrid::Form::sparse}) {
+    NeighbourGrid grid(lo, hi, Bool3{false, false, false}, support, form);
+    grid.build(x.data(), y.data(), z.data(), n);
+    const auto nc = grid.cells();
+    auto coord = [&](double v, int a) {
+      const int c = static_cast<int>((v - lo[a]) / grid.cell_size(a));
+      return v < lo[a] ? 0 : std::clamp(c, 0, nc[a] - 1);
+    };
+    std::vector<std::vector<std::uint32_t>> in_cell(static_cast<std::size_t>(nc[0]) * nc[1] * nc[2]);
+    for (std::uint32_t q : grid.sorted())
+      in_cell[(static_cast<std::size_t>(coord(z[q], 2)) * nc[1] + coord(y[q], 1)) * nc[0] + coord(x[q], 0)].push_back(q);
+    std::size_t alone = 0, probes = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (i % 7 != 0 && i % 30 != 0) continue;  // every 7th, and every far one
+      ++probes;
+      std::vector<std::uint32_t> expected;
+      const int c[3] = {coord(x[i], 0), coord(y[i], 1), coord(z[i], 2)};
+      for (int dk = -NeighbourGrid::reach; dk <= NeighbourGrid::reach; ++dk)
+        for (int dj = -NeighbourGrid::reach; dj <= NeighbourGrid::reach; ++dj)
+          for (int di = -NeighbourGrid::reach; di <= NeighbourGrid::reach; ++di) {
+            const int k[3] = {c[0] + di, c[1] + dj, c[2] + dk};
+            bool inside = true;
+            for (int a = 0; a < 3; ++a) inside = inside && k[a] >= 0 && k[a] < nc[a];
+            if (!inside) continue;
+            for (std::uint32_t q : in_cell[(static_cast<std::size_t>(k[2]) * nc[1] + k[1]) * nc[0] + k[0]]) {
+              const double dx = x[i] - x[q], dy = y[i] - y[q], dz = z[i] - z[q];
+              if (dx * dx + dy * dy + dz * dz < support * support) expected.push_back(q);
+            }
+          }
+      std::vector<std::uint32_t> seen;
+      grid.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(),
+                              [&](std::uint32_t j, double, double, double, double) { seen.push_back(j); });
+      ASSERT_EQ(seen, expected) << "particle " << i;
+      bool brute_other = false;
+      for (std::size_t j = 0; j < n; ++j) {
+        const double dx = x[i] - x[j], dy = y[i] - y[j], dz = z[i] - z[j];
+        brute_other = brute_other || (j != i && dx * dx + dy * dy + dz * dz < support * support);
+      }
+      EXPECT_EQ(grid.has_other_within(static_cast<std::uint32_t>(i), x[i], y[i], z[i], x.data(), y.data(), z.data()),
+                brute_other)
+          << "particle " << i;
+      alone += brute_other ? 0 : 1;
+    }
+    // The cloud is sparse far outside the box, so some probes have no neighbour and some do.
+    EXPECT_GT(alone, 0u);
+    EXPECT_LT(alone, probes);
+  }
+}
+
 // The pair-once passes visit pair {i, j} from the particle that sorts first: over every sorted
 // position, each pair of for_each_neighbour once, with its separation from the first's side.
 TEST(NeighbourGrid, LaterNeighboursGiveEachPairOnce) {

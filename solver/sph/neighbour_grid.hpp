@@ -18,6 +18,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <utility>
 #include <vector>
 
@@ -43,6 +44,24 @@ class NeighbourGrid {
   // Does any particle of the grid sit in the stencil around point p? (Walls with no fluid near
   // skip their sums.) The same answer as marked_near with every particle marked.
   bool occupied_near(double px, double py, double pz) const;
+
+  // Is any particle other than `self` within the support of point p (the positions x, y, z)?
+  // It stops at the first one: the spray count of a series row asks it of every particle, and
+  // most have a neighbour in their own cell.
+  bool has_other_within(std::uint32_t self, double px, double py, double pz, const double* x, const double* y,
+                        const double* z) const {
+    Range ranges[max_ranges];
+    const int nr = stencil_ranges(px, py, pz, 0, ranges);
+    for (int r = 0; r < nr; ++r) {
+      const Range& g = ranges[r];
+      for (std::uint32_t s = g.begin; s < g.end; ++s) {
+        const std::uint32_t q = sorted_[s];
+        const double dx = px - x[q] + g.sx, dy = py - y[q] + g.sy, dz = pz - z[q] + g.sz;
+        if (q != self && dx * dx + dy * dy + dz * dz < support2_) return true;
+      }
+    }
+    return false;
+  }
 
   // Cells per kernel support; the stencil reaches this many cells each way.
   static constexpr int reach = 2;
@@ -90,40 +109,93 @@ class NeighbourGrid {
   }
 
  private:
+  // A run of sorted positions [begin, end) of one stencil row's x segment, with its image shift.
+  struct Range {
+    std::uint32_t begin, end;
+    double sx, sy, sz;
+  };
+  static constexpr int max_ranges = (2 * reach + 1) * (2 * reach + 1) * 2;
+
+  // The stencil around p as runs of sorted positions from `first` on, in the fixed z, y, x
+  // order of offsets; returns their number.
+  int stencil_ranges(double px, double py, double pz, std::uint32_t first, Range* ranges) const {
+    int nr = 0;
+    // The stencil is pruned by distance: a cell (or a whole row) whose nearest point is beyond
+    // the support holds no neighbour, so it is skipped. A third of the 5 x 5 x 5 cells go, and
+    // the candidates with them; what remains is visited in the same order, so every sum is the
+    // same bit for bit. g2[a][d] is a lower bound of |p - q|^2 along axis a for every particle
+    // q of the cell at offset d - reach (infinite beyond a closed side, zero along a periodic
+    // axis, which is not pruned). Along a closed axis the bound falls towards p's own cell, where
+    // it is zero, and rises beyond it; so the cells kept in a row, and the rows kept, are one run
+    // of offsets each, found by counting.
+    constexpr int w = 2 * reach + 1;
+    double g2[3][w];
+    int cell[3][w];
+    double shift[3][w];
+    const double pc[3] = {px, py, pz};
+    for (int a = 0; a < 3; ++a) {
+      const int c = cell_coord(pc[a], a);
+      for (int d = 0; d < w; ++d) {
+        int k = c + d - reach;
+        double sh = 0.0;
+        const bool valid = wrap(k, sh, a);
+        cell[a][d] = k, shift[a][d] = sh;
+        const double gap = periodic_[a] ? 0.0 : lower_gap(pc[a], k, a);
+        g2[a][d] = valid ? gap * gap : std::numeric_limits<double>::infinity();
+      }
+    }
+    // The run of offsets d whose bound along axis a is below limit: [reach - before, reach + after].
+    const auto run = [&](int a, double limit, int& lo, int& hi) {
+      int before = 0, after = 0;
+      for (int d = 0; d < reach; ++d) before += g2[a][d] < limit ? 1 : 0, after += g2[a][w - 1 - d] < limit ? 1 : 0;
+      lo = reach - before, hi = reach + after;
+    };
+    // x segments of a periodic x axis: the whole stencil width, cut where it wraps (as before the
+    // pruning); a closed x axis has one segment a row, cut by distance.
+    int pseg_lo[2] = {0, 0}, pseg_hi[2] = {0, 0}, pns = 0;
+    double pseg_shift[2] = {0.0, 0.0};
+    if (periodic_[0]) {
+      for (int d = 0; d < w; ++d) {
+        const int i = cell[0][d];
+        if (pns > 0 && pseg_shift[pns - 1] == shift[0][d] && pseg_hi[pns - 1] + 1 == i) {
+          pseg_hi[pns - 1] = i;
+        } else {
+          pseg_lo[pns] = pseg_hi[pns] = i, pseg_shift[pns] = shift[0][d];
+          ++pns;
+        }
+      }
+    }
+    int k_lo, k_hi;
+    run(2, support2_, k_lo, k_hi);
+    for (int dk = k_lo; dk <= k_hi; ++dk) {
+      const double rz = support2_ - g2[2][dk];
+      int j_lo, j_hi;
+      run(1, rz, j_lo, j_hi);
+      for (int dj = j_lo; dj <= j_hi; ++dj) {
+        const std::size_t row = (static_cast<std::size_t>(cell[2][dk]) * n_[1] + cell[1][dj]) * n_[0];
+        const auto add = [&](int lo, int hi, double sx) {
+          const auto [b0, e] = cell_range(row + lo, row + hi + 1);
+          const std::uint32_t b = std::max(b0, first);
+          if (b < e) ranges[nr++] = {b, e, sx, shift[1][dj], shift[2][dk]};
+        };
+        if (periodic_[0]) {
+          for (int t = 0; t < pns; ++t) add(pseg_lo[t], pseg_hi[t], pseg_shift[t]);
+        } else {
+          int i_lo, i_hi;
+          run(0, rz - g2[1][dj], i_lo, i_hi);
+          add(cell[0][i_lo], cell[0][i_hi], 0.0);
+        }
+      }
+    }
+    return nr;
+  }
+
   // for_each_neighbour over the sorted positions from `first` on.
   template <class F>
   void visit(double px, double py, double pz, const double* x, const double* y, const double* z, std::uint32_t first,
              F& f) const {
-    struct Range {
-      std::uint32_t begin, end;
-      double sx, sy, sz;
-    };
-    Range ranges[(2 * reach + 1) * (2 * reach + 1) * 2];
-    int nr = 0;
-    // x segments of the stencil: consecutive cells with one image shift, in the order of di
-    int seg_lo[2], seg_hi[2];
-    double seg_shift[2];
-    int ns = 0;
-    const int c0 = cell_coord(px, 0);
-    for (int di = -reach; di <= reach; ++di) {
-      int i = c0 + di;
-      double sx = 0.0;
-      if (!wrap(i, sx, 0)) continue;
-      if (ns > 0 && seg_shift[ns - 1] == sx && seg_hi[ns - 1] + 1 == i) {
-        seg_hi[ns - 1] = i;
-      } else {
-        seg_lo[ns] = seg_hi[ns] = i, seg_shift[ns] = sx;
-        ++ns;
-      }
-    }
-    for_each_row(py, pz, [&](std::size_t row, double sy, double sz) {
-      for (int t = 0; t < ns; ++t) {
-        const auto [b0, e] = cell_range(row + seg_lo[t], row + seg_hi[t] + 1);
-        const std::uint32_t b = std::max(b0, first);
-        if (b < e) ranges[nr++] = {b, e, seg_shift[t], sy, sz};
-      }
-      return true;
-    });
+    Range ranges[max_ranges];
+    const int nr = stencil_ranges(px, py, pz, first, ranges);
     constexpr int capacity = 128;
     std::uint32_t bq[capacity];
     double bx[capacity], by[capacity], bz[capacity], br2[capacity];
@@ -224,6 +296,16 @@ class NeighbourGrid {
     }
   }
 
+  // A lower bound of |v - q_a| for every particle q of cell k along a closed axis: the cell's
+  // slab, open beyond an edge cell (particles outside a closed side sit in the edge cells, and
+  // so may points asked about), less a slack far above the rounding of the cell index, so that
+  // no particle within the support is ever pruned.
+  double lower_gap(double v, int k, int axis) const {
+    const double lo = k == 0 ? -std::numeric_limits<double>::infinity() : min_[axis] + k * size_[axis];
+    const double hi = k == n_[axis] - 1 ? std::numeric_limits<double>::infinity() : min_[axis] + (k + 1) * size_[axis];
+    const double g = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
+    return std::max(0.0, g - 1e-7 * size_[axis]);
+  }
   int cell_coord(double v, int axis) const {
     int c = static_cast<int>((v - min_[axis]) * inv_size_[axis]);
     if (v < min_[axis]) c = 0;  // outside a closed side: the edge cell (distances still checked)

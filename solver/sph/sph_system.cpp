@@ -917,13 +917,17 @@ SphDiagnostics SphSystem::diagnostics() const {
   d.max_speed = vmax;
   // Spray: particles with no other fluid particle within the support. Their density follows the
   // continuity equation (no kernel sum to empty), so they stay in the density band; counted here.
+  // (An integer count: the same on any thread count.)
   lone_grid_.build(P.x.data(), P.y.data(), P.z.data(), nf);
-  for (std::size_t i = 0; i < nf; ++i) {
-    bool alone = true;
-    lone_grid_.for_each_neighbour(P.x[i], P.y[i], P.z[i], P.x.data(), P.y.data(), P.z.data(),
-                                  [&](std::uint32_t j, double, double, double, double) { alone = alone && j == i; });
-    d.isolated += alone ? 1 : 0;
-  }
+  const double* x = P.x.data();
+  const double* y = P.y.data();
+  const double* z = P.z.data();
+  const long n = static_cast<long>(nf);
+  long isolated = 0;
+#pragma omp parallel for schedule(static) reduction(+ : isolated)
+  for (long i = 0; i < n; ++i)
+    isolated += lone_grid_.has_other_within(static_cast<std::uint32_t>(i), x[i], y[i], z[i], x, y, z) ? 0 : 1;
+  d.isolated += static_cast<decltype(d.isolated)>(isolated);
   return d;
 }
 
