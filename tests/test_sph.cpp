@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -11,6 +12,9 @@
 #include <set>
 
 #include "core/random.hpp"
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include "sph/eos_tait.hpp"
 #include "sph/implicit_viscosity.hpp"
 #include "sph/pair_shear_rate.hpp"
@@ -419,6 +423,53 @@ TEST(PairSchedule, SlabsOfAPhaseWriteDisjointParticles) {
       for (int slab : writers[p]) EXPECT_TRUE(phases.insert(phase_of[slab]).second) << "particle " << p << ", length " << length;
     }
   }
+}
+
+// The slabs run as tasks, each waiting only for the slabs that write the same particles, not
+// for whole phases. On 2 threads no particle may be written by two slabs at once, and every
+// particle must take its writers in the same order as on one thread (the phases' order), on a
+// ring (5, 7 and 6 slabs) and on an open axis with 20 slabs.
+TEST(PairSchedule, TasksWriteEachParticleInThePhasesOrderAndNeverAtOnce) {
+#ifdef _OPENMP
+  const int threads_before = omp_get_max_threads();
+  for (double length : {1.0, 1.41, 1.21, 4.0}) {
+    const bool ring = length < 2.0;
+    const std::size_t n = 6000;
+    Random rng(13);
+    std::vector<double> x(n), y(n), z(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = rng.uniform(0, length), y[i] = rng.uniform(0, 0.8), z[i] = rng.uniform(0, 0.9);
+    NeighbourGrid grid({0.0, 0.0, 0.0}, {length, 0.8, 0.9}, {ring, false, true}, 0.2);
+    grid.build(x.data(), y.data(), z.data(), n);
+    PairSchedule schedule;
+    schedule.build(grid, n);
+    ASSERT_GE(schedule.slabs(), 5u);
+    std::vector<std::vector<int>> writers[2];
+    std::vector<std::atomic<int>> busy(n);
+    std::atomic<int> overlaps{0};
+    for (int t : {1, 2}) {
+      omp_set_num_threads(t);
+      std::vector<std::vector<int>>& w = writers[t - 1];
+      w.assign(n, {});
+      const auto write = [&](std::uint32_t p, int slab) {
+        if (busy[p].fetch_add(1) != 0)
+          ++overlaps;  // another slab is writing p now (and only it touches w[p])
+        else
+          w[p].push_back(slab);
+        busy[p].fetch_sub(1);
+      };
+      schedule.run([&](std::uint32_t s, int slab) {
+        write(grid.sorted()[s], slab);
+        grid.for_each_later_neighbour(s, x.data(), y.data(), z.data(),
+                                      [&](std::uint32_t j, double, double, double, double) { write(j, slab); });
+      });
+    }
+    EXPECT_EQ(overlaps.load(), 0) << "length " << length;
+    EXPECT_EQ(writers[0], writers[1]) << "length " << length;
+  }
+  omp_set_num_threads(threads_before);
+#else
+  GTEST_SKIP() << "built without OpenMP";
+#endif
 }
 
 TEST(TaitEos, PressureSoundSpeedAndInverse) {

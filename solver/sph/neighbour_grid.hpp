@@ -135,12 +135,20 @@ class NeighbourGrid {
     const double pc[3] = {px, py, pz};
     for (int a = 0; a < 3; ++a) {
       const int c = cell_coord(pc[a], a);
+      // p's offset into its own cell (below 0 or above size_ where p lies outside a closed side
+      // and is clamped to the edge cell): the cell d away is at least (|d| - 1) size_ + f away
+      // below p and (d - 1) size_ + (size_ - f) above it; p's own cell, which may hold particles
+      // outside the side as well, is at distance 0.
+      const double f = pc[a] - (min_[a] + c * size_[a]);
+      const double slack = 1e-7 * size_[a];
       for (int d = 0; d < w; ++d) {
         int k = c + d - reach;
         double sh = 0.0;
         const bool valid = wrap(k, sh, a);
         cell[a][d] = k, shift[a][d] = sh;
-        const double gap = periodic_[a] ? 0.0 : lower_gap(pc[a], k, a);
+        const int o = d - reach;
+        const double below = f + (-o - 1) * size_[a], above = (o - 1) * size_[a] + (size_[a] - f);
+        const double gap = periodic_[a] || o == 0 ? 0.0 : std::max(0.0, (o < 0 ? below : above) - slack);
         g2[a][d] = valid ? gap * gap : std::numeric_limits<double>::infinity();
       }
     }
@@ -296,16 +304,6 @@ class NeighbourGrid {
     }
   }
 
-  // A lower bound of |v - q_a| for every particle q of cell k along a closed axis: the cell's
-  // slab, open beyond an edge cell (particles outside a closed side sit in the edge cells, and
-  // so may points asked about), less a slack far above the rounding of the cell index, so that
-  // no particle within the support is ever pruned.
-  double lower_gap(double v, int k, int axis) const {
-    const double lo = k == 0 ? -std::numeric_limits<double>::infinity() : min_[axis] + k * size_[axis];
-    const double hi = k == n_[axis] - 1 ? std::numeric_limits<double>::infinity() : min_[axis] + (k + 1) * size_[axis];
-    const double g = v < lo ? lo - v : (v > hi ? v - hi : 0.0);
-    return std::max(0.0, g - 1e-7 * size_[axis]);
-  }
   int cell_coord(double v, int axis) const {
     int c = static_cast<int>((v - min_[axis]) * inv_size_[axis]);
     if (v < min_[axis]) c = 0;  // outside a closed side: the edge cell (distances still checked)

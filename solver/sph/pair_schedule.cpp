@@ -17,6 +17,7 @@ void PairSchedule::build(const NeighbourGrid& grid, std::size_t n) {
   for (int a = 1; a < 3; ++a)
     if (n > 0 && hi[a] - lo[a] > hi[axis_] - lo[axis_]) axis_ = a;
   const bool ring = grid.periodic(axis_);
+  ring_ = ring;
   // On a periodic axis the slabs tile the whole ring (the last meets the first); otherwise the
   // particles' span.
   const int first = ring ? 0 : (n > 0 ? lo[axis_] : 0);

@@ -19,6 +19,10 @@
 #include <cstdint>
 #include <vector>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 #include "sph/neighbour_grid.hpp"
 
 namespace sphfdem {
@@ -32,16 +36,38 @@ class PairSchedule {
   // Calls owner(s, slab) for every sorted position s of the grid, slab by slab as above. slab
   // indexes per-slab accumulators (0..slabs()-1): reductions across owners go through them, in
   // slab order, so that they too are the same on any thread count.
+  //
+  // The phases are not run with a barrier between them: each slab is a task that waits only for
+  // the slabs that write the particles it writes (those within two of it), and of those, for the
+  // ones of earlier phases. Every particle then takes its slabs' terms in the phases' order, as
+  // with a barrier, bit for bit, while a thread that would have waited at the end of a phase
+  // starts on the next one (the barriers cost 7.5 % of a 2-thread step at 128k particles).
   template <class F>
   void run(F&& owner) const {
-    for (const std::vector<int>& phase : phases_) {
-      const long count = static_cast<long>(phase.size());
-#pragma omp parallel for schedule(dynamic, 1)
-      for (long k = 0; k < count; ++k) {
-        const int slab = phase[static_cast<std::size_t>(k)];
-        for (std::uint32_t q = slab_start_[slab]; q < slab_start_[slab + 1]; ++q) owner(order_[q], slab);
+    const int ns = static_cast<int>(slabs());
+    const auto run_slab = [&](int slab) {
+      for (std::uint32_t q = slab_start_[slab]; q < slab_start_[slab + 1]; ++q) owner(order_[q], slab);
+    };
+#ifdef _OPENMP
+    if (ns >= 4 && omp_get_max_threads() > 1) {
+      // region[k + 1] stands for slab k's particles; a slab writes its own and its two
+      // neighbours' (region[0] and region[ns + 1]: beyond the ends of an open axis, no slab's).
+      [[maybe_unused]] char region[max_slabs + 2];  // only its addresses are used
+#pragma omp parallel
+#pragma omp single
+      for (const std::vector<int>& phase : phases_) {
+        for (const int slab : phase) {
+          const int left = ring_ ? (slab + ns - 1) % ns + 1 : slab;
+          const int right = ring_ ? (slab + 1) % ns + 1 : slab + 2;
+#pragma omp task firstprivate(slab) depend(inout : region[left], region[slab + 1], region[right])
+          run_slab(slab);
+        }
       }
+      return;
     }
+#endif
+    for (const std::vector<int>& phase : phases_)
+      for (const int slab : phase) run_slab(slab);
   }
 
   std::size_t slabs() const { return slab_start_.empty() ? 0 : slab_start_.size() - 1; }  // <= max_slabs
@@ -50,6 +76,7 @@ class PairSchedule {
 
  private:
   int axis_ = 0;
+  bool ring_ = false;  // the slabs tile a periodic axis: the last meets the first
   std::vector<std::uint32_t> order_;       // sorted positions, slab by slab
   std::vector<std::uint32_t> slab_start_;  // slab s is order_[slab_start_[s], slab_start_[s + 1])
   std::vector<std::vector<int>> phases_;   // the slabs run together, one phase after the other
