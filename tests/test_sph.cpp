@@ -312,8 +312,13 @@ TEST(NeighbourGrid, PrunedStencilKeepsEveryNeighbourAndItsOrderOutsideAClosedBox
   }
   for (const auto form : {NeighbourGrid::Form::dense, NeighbourGrid::Form::sparse}) {
     NeighbourGrid grid(lo, hi, Bool3{false, false, false}, support, form);
-    grid.build(x.data(), y.data(), z.data(), n);
+    grid.build(x.data(), y.data(), z.data(), n, n);  // every particle marked: marked_near scans the stencil
     const auto nc = grid.cells();
+    // occupied_near (a lookup in the dense form) against the stencil scan, on and off the box
+    for (int t = 0; t < 2000; ++t) {
+      const double px = rng.uniform(-0.6, 1.6), py = rng.uniform(-0.6, 1.4), pz = rng.uniform(-0.6, 1.5);
+      ASSERT_EQ(grid.occupied_near(px, py, pz), grid.marked_near(px, py, pz)) << px << " " << py << " " << pz;
+    }
     auto coord = [&](double v, int a) {
       const int c = static_cast<int>((v - lo[a]) / grid.cell_size(a));
       return v < lo[a] ? 0 : std::clamp(c, 0, nc[a] - 1);

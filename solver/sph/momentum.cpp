@@ -234,7 +234,7 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
     });
     // Wall pairs: i's share only (walls take no rates; their reactions are wall_reactions'). A
     // sleeper takes none: its rates are set to zero.
-    if (wall_grid && !sleeper) {
+    if (wall_grid && !sleeper && !wall_grid->surely_empty_near(x[i], y[i], z[i])) {
       wall_grid->for_each_neighbour(x[i], y[i], z[i], x + nf, y + nf, z + nf,
                                     [&](std::uint32_t jw, double dx, double dy, double dz, double r2)
                                         __attribute__((always_inline)) {

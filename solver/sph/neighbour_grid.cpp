@@ -55,6 +55,7 @@ void NeighbourGrid::build(const double* x, const double* y, const double* z, std
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t p = 0; p < n; ++p) sorted_[fill_[cell_of_[p]]++] = static_cast<std::uint32_t>(p);
+  build_near(n);
   mark_first(n_marked);
 }
 
@@ -97,7 +98,54 @@ void NeighbourGrid::remark(const std::uint8_t* mark) {
   fill_marks([&](std::uint32_t p) { return mark[p] != 0; });
 }
 
+void NeighbourGrid::build_near(std::size_t n) {
+  const std::size_t total = cell_start_.size() - 1;
+  // Worth it where the cells are not many more than the particles: three passes over the cells
+  // against a stencil scan per question (a small flow in a large tank asks the scan instead).
+  if (total > 8 * std::max<std::size_t>(n, 1024)) {
+    near_.clear();
+    return;
+  }
+  near_.resize(total);
+  near_scratch_.resize(total);
+  for (std::size_t c = 0; c < total; ++c) near_scratch_[c] = cell_start_[c + 1] != cell_start_[c] ? 1 : 0;
+  // Dilate by the stencil's reach along x, then y, then z (a cell is near when any cell of its
+  // 5 x 5 x 5 stencil is occupied; periodic axes wrap, closed sides cut, as the stencil does).
+  // Along an axis, a run of cells `len` long with stride `st` between neighbours, and `inner`
+  // consecutive cells that move together (whole rows along y, whole planes along z).
+  const std::size_t nx = static_cast<std::size_t>(n_[0]), ny = static_cast<std::size_t>(n_[1]),
+                    nz = static_cast<std::size_t>(n_[2]);
+  std::uint8_t* from = near_scratch_.data();
+  std::uint8_t* to = near_.data();
+  const auto dilate = [&](int axis, std::size_t outer, std::size_t len, std::size_t inner) {
+    for (std::size_t o = 0; o < outer; ++o) {
+      const std::uint8_t* src = from + o * len * inner;
+      std::uint8_t* dst = to + o * len * inner;
+      for (std::size_t i = 0; i < len; ++i) {
+        std::uint8_t* out = dst + i * inner;
+        std::fill(out, out + inner, std::uint8_t{0});
+        for (int d = -reach; d <= reach; ++d) {
+          long k = static_cast<long>(i) + d;
+          if (k < 0 || k >= static_cast<long>(len)) {
+            if (!periodic_[axis]) continue;
+            k = k < 0 ? k + static_cast<long>(len) : k - static_cast<long>(len);
+          }
+          const std::uint8_t* in = src + static_cast<std::size_t>(k) * inner;
+          for (std::size_t t = 0; t < inner; ++t) out[t] |= in[t];
+        }
+      }
+    }
+    std::swap(from, to);
+  };
+  dilate(0, ny * nz, nx, 1);
+  dilate(1, nz, ny, nx);
+  dilate(2, 1, nz, nx * ny);
+  if (from != near_.data()) std::copy(from, from + total, near_.data());
+}
+
 bool NeighbourGrid::occupied_near(double px, double py, double pz) const {
+  if (!near_.empty())
+    return near_[(static_cast<std::size_t>(cell_coord(pz, 2)) * n_[1] + cell_coord(py, 1)) * n_[0] + cell_coord(px, 0)] != 0;
   return any_segment(px, py, pz, [](std::uint32_t b, std::uint32_t e) { return b != e; });
 }
 

@@ -63,6 +63,15 @@ class NeighbourGrid {
     return false;
   }
 
+  // True when the grid knows at once (the dense form's lookup) that no particle sits in the
+  // stencil around p; false when some may, or when finding out would take a scan. A pass over
+  // another grid's particles skips its visit on true (the fluid's wall pairs: most of a tank's
+  // fluid is far from every wall).
+  bool surely_empty_near(double px, double py, double pz) const {
+    return !near_.empty() &&
+           near_[(static_cast<std::size_t>(cell_coord(pz, 2)) * n_[1] + cell_coord(py, 1)) * n_[0] + cell_coord(px, 0)] == 0;
+  }
+
   // Cells per kernel support; the stencil reaches this many cells each way.
   static constexpr int reach = 2;
 
@@ -234,6 +243,7 @@ class NeighbourGrid {
     return {static_cast<std::uint32_t>(lo - sorted_key_.begin()), static_cast<std::uint32_t>(hi - sorted_key_.begin())};
   }
   void mark_first(std::size_t n_marked);  // particles 0..n_marked-1 of the last build
+  void build_near(std::size_t n);          // near_ (dense form, cells not many more than particles)
   // mark_prefix_ over the sorted order, particle p marked where marked(p).
   template <class M>
   void fill_marks(M&& marked) {
@@ -330,6 +340,9 @@ class NeighbourGrid {
   double support2_ = 0.0;
   bool sparse_ = false;
   std::vector<std::uint32_t> cell_start_, sorted_, cell_of_, fill_;  // dense form
+  // Dense form: near_[c] != 0 where a particle sits in cell c's stencil (empty: not kept, the
+  // stencil is scanned instead). occupied_near is then one lookup.
+  std::vector<std::uint8_t> near_, near_scratch_;
   std::vector<std::uint64_t> key_, sorted_key_, radix_scratch_;      // sparse form
   // The marks as a count over the sorted order: mark_prefix_[s] marked particles among sorted
   // positions 0..s-1 (empty: none marked). A run of cells is a run of sorted positions in both

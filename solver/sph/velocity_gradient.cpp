@@ -109,7 +109,7 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
       }
     });
     // Walls: i's share only (none for a sleeper).
-    if (wall_grid && !sleeper) {
+    if (wall_grid && !sleeper && !wall_grid->surely_empty_near(x[i], y[i], z[i])) {
       wall_grid->for_each_neighbour(x[i], y[i], z[i], x + nf, y + nf, z + nf,
                                     [&](std::uint32_t jw, double dx, double dy, double dz, double r2)
                                         __attribute__((always_inline)) {
