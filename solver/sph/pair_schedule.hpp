@@ -30,6 +30,8 @@ namespace sphfdem {
 class PairSchedule {
  public:
   static constexpr int max_slabs = 48;
+  // Slabs run as tasks (see run) from this many particles a slab on average.
+  static constexpr std::size_t task_particles = 256;
   // From the grid's last build (over n particles).
   void build(const NeighbourGrid& grid, std::size_t n);
 
@@ -49,7 +51,19 @@ class PairSchedule {
       for (std::uint32_t q = slab_start_[slab]; q < slab_start_[slab + 1]; ++q) owner(order_[q], slab);
     };
 #ifdef _OPENMP
-    if (ns >= 4 && omp_get_max_threads() > 1) {
+    // A task costs a few microseconds: with a few particles a slab (a small flow stepped many
+    // times: the G62 hydrograph's first seconds ran 13 % slower as tasks) the phases run as
+    // parallel loops with a barrier between them instead. Both orders give the same bits.
+    const bool tasks = ns >= 4 && omp_get_max_threads() > 1 && order_.size() >= task_particles * static_cast<std::size_t>(ns);
+    if (!tasks && omp_get_max_threads() > 1) {
+      for (const std::vector<int>& phase : phases_) {
+        const long count = static_cast<long>(phase.size());
+#pragma omp parallel for schedule(dynamic, 1)
+        for (long k = 0; k < count; ++k) run_slab(phase[static_cast<std::size_t>(k)]);
+      }
+      return;
+    }
+    if (tasks) {
       // region[k + 1] stands for slab k's particles; a slab writes its own and its two
       // neighbours' (region[0] and region[ns + 1]: beyond the ends of an open axis, no slab's).
       [[maybe_unused]] char region[max_slabs + 2];  // only its addresses are used
