@@ -132,11 +132,14 @@ class NeighbourGrid {
     // The stencil is pruned by distance: a cell (or a whole row) whose nearest point is beyond
     // the support holds no neighbour, so it is skipped. A third of the 5 x 5 x 5 cells go, and
     // the candidates with them; what remains is visited in the same order, so every sum is the
-    // same bit for bit. g2[a][d] is a lower bound of |p - q|^2 along axis a for every particle
-    // q of the cell at offset d - reach (infinite beyond a closed side, zero along a periodic
-    // axis, which is not pruned). Along a closed axis the bound falls towards p's own cell, where
-    // it is zero, and rises beyond it; so the cells kept in a row, and the rows kept, are one run
-    // of offsets each, found by counting.
+    // same bit for bit. The sparse form is not pruned: there a row's run is found by binary
+    // search, and bounds that change from particle to particle made the G62 flow at 0.6 m 5 %
+    // slower (its first 8 s: 14.5-14.7 s against 13.85-13.87 s unpruned). g2[a][d] is a lower
+    // bound of |p - q|^2 along axis a for every particle q of the cell at offset d - reach
+    // (infinite beyond a closed side, zero along a periodic axis, which is not pruned). Along a
+    // closed axis the bound falls towards p's own cell, where it is zero, and rises beyond it;
+    // so the cells kept in a row, and the rows kept, are one run of offsets each, found by
+    // counting.
     constexpr int w = 2 * reach + 1;
     double g2[3][w];
     int cell[3][w];
@@ -157,7 +160,7 @@ class NeighbourGrid {
         cell[a][d] = k, shift[a][d] = sh;
         const int o = d - reach;
         const double below = f + (-o - 1) * size_[a], above = (o - 1) * size_[a] + (size_[a] - f);
-        const double gap = periodic_[a] || o == 0 ? 0.0 : std::max(0.0, (o < 0 ? below : above) - slack);
+        const double gap = sparse_ || periodic_[a] || o == 0 ? 0.0 : std::max(0.0, (o < 0 ? below : above) - slack);
         g2[a][d] = valid ? gap * gap : std::numeric_limits<double>::infinity();
       }
     }
