@@ -144,8 +144,7 @@ void NeighbourGrid::build_near(std::size_t n) {
 }
 
 bool NeighbourGrid::occupied_near(double px, double py, double pz) const {
-  if (!near_.empty())
-    return near_[(static_cast<std::size_t>(cell_coord(pz, 2)) * n_[1] + cell_coord(py, 1)) * n_[0] + cell_coord(px, 0)] != 0;
+  if (!near_.empty()) return near_at(px, py, pz) != 0;
   return any_segment(px, py, pz, [](std::uint32_t b, std::uint32_t e) { return b != e; });
 }
 

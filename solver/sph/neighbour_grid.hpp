@@ -68,8 +68,7 @@ class NeighbourGrid {
   // another grid's particles skips its visit on true (the fluid's wall pairs: most of a tank's
   // fluid is far from every wall).
   bool surely_empty_near(double px, double py, double pz) const {
-    return !near_.empty() &&
-           near_[(static_cast<std::size_t>(cell_coord(pz, 2)) * n_[1] + cell_coord(py, 1)) * n_[0] + cell_coord(px, 0)] == 0;
+    return !near_.empty() && near_at(px, py, pz) == 0;
   }
 
   // Cells per kernel support; the stencil reaches this many cells each way.
@@ -317,6 +316,10 @@ class NeighbourGrid {
     }
   }
 
+  // near_ at the cell of point p (clamped into the grid as the stencil is); near_ must be kept.
+  std::uint8_t near_at(double px, double py, double pz) const {
+    return near_[(static_cast<std::size_t>(cell_coord(pz, 2)) * n_[1] + cell_coord(py, 1)) * n_[0] + cell_coord(px, 0)];
+  }
   int cell_coord(double v, int axis) const {
     int c = static_cast<int>((v - min_[axis]) * inv_size_[axis]);
     if (v < min_[axis]) c = 0;  // outside a closed side: the edge cell (distances still checked)
