@@ -8,7 +8,9 @@
 //    interior), and the floor's force rho g H A (gate 1 %),
 // at two resolutions (10 and 20 rows), the gates on the finer. Then Rankine's active pressure
 // on a smooth wall moving away (gate 5 % at 20 rows) and an infinite tilted layer at rest below
-// the limit of its at-rest state and flowing above it. The extended part (verify --extended)
+// the limit of its at-rest state and flowing above it; a layer sliding over a rough bed, braked
+// at the soil's strength in simple shear on a no-slip bed and at mu g or that strength, whichever
+// is smaller, on a Coulomb bed. The extended part (verify --extended)
 // measures the column collapse against Lube et al. 2005, not yet a gate. See README.md.
 #include <algorithm>
 #include <cmath>
@@ -171,6 +173,59 @@ TiltedRun run_tilted(const CaseContext& ctx, double theta_deg, int rows) {
   return r;
 }
 
+// The sliding layer (sliding_layer.toml, README): H = 0.05 m released at U0 along x over its bed,
+// at `rows` particles over H, artificial viscosity alpha, and a Coulomb bed of friction mu (mu < 0:
+// the scene's no-slip bed). Its deceleration: the least-squares slope of the series' mean_vx over
+// the rows with 0.2 U0 <= U <= 0.8 U0 (steady sliding: after the release, before the stop), and
+// its mean over the first 0.02 s (the release).
+constexpr double sliding_h = 0.05, sliding_u0 = 1.0;  // m, m/s: the scene's
+
+struct SlidingRun {
+  int rows = 0;
+  double alpha = 0.0, mu = -1.0, deceleration = 0.0, release = 0.0, wall_s = 0.0;
+  long steps = 0;
+  std::string hash, tag;
+  std::vector<double> t, u;  // the series' time [s] and mean_vx [m/s]
+};
+
+SlidingRun run_sliding(const CaseContext& ctx, int rows, double alpha, double mu = -1.0) {
+  const double dp = sliding_h / rows, width = 8.0 * dp;
+  SceneOverrides o = {"sph.dp=" + toml_number(dp),
+                      "sph.artificial_viscosity=" + toml_number(alpha),
+                      "domain.min=" + toml_vec3(0.0, 0.0, -4.0 * dp),
+                      "domain.max=" + toml_vec3(width, width, 2.0 * sliding_h),
+                      "fluid_box.0.max=" + toml_vec3(width, width, sliding_h),
+                      "wall_box.0.min=" + toml_vec3(0.0, 0.0, -3.0 * dp),
+                      "wall_box.0.max=" + toml_vec3(width, width, 0.0)};
+  if (mu >= 0.0) o.insert(o.end(), {"wall_box.0.slip=\"coulomb\"", "wall_box.0.friction=" + toml_number(mu)});
+  const Scene scene = read_scene(ctx.case_dir / "sliding_layer.toml", SceneUse::run, o);
+  char label[64];
+  if (mu >= 0.0)
+    std::snprintf(label, sizeof label, "sliding_coulomb%g_alpha%g_rows%d", mu, alpha, rows);
+  else
+    std::snprintf(label, sizeof label, "sliding_noslip_alpha%g_rows%d", alpha, rows);
+  const RunSummary run = run_scene(scene, case_run_options(ctx, ctx.report_dir / "runs" / label));
+  SlidingRun r;
+  r.rows = rows, r.alpha = alpha, r.mu = mu, r.wall_s = run.wall_s, r.steps = run.steps, r.hash = run.state_hash;
+  r.tag = label;
+  const CsvTable s = read_csv(run.out_dir / "series.csv");
+  const auto t = s.values("time [s]"), v = s.values("mean_vx [m/s]");
+  r.t = t, r.u = v;
+  double n = 0, st = 0, sv = 0, stt = 0, stv = 0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    if (v[k] > 0.8 * sliding_u0 || v[k] < 0.2 * sliding_u0) continue;
+    n += 1, st += t[k], sv += v[k], stt += t[k] * t[k], stv += t[k] * v[k];
+  }
+  SPHFDEM_VERIFY(n >= 3, "granular_closed_forms: the sliding layer " << label << " has fewer than 3 rows between 0.2 and 0.8 U0");
+  r.deceleration = -(n * stv - st * sv) / (n * stt - st * st);
+  for (std::size_t k = 0; k < t.size(); ++k)
+    if (t[k] >= 0.02 - 1e-9) {
+      r.release = (v.front() - v[k]) / (t[k] - t.front());
+      break;
+    }
+  return r;
+}
+
 // The column collapse of the extended part (README, "the column collapse"): a = 1, L0 = 0.1 m,
 // at `rows` particles over H, on the scene's bed (wall particles or a Coulomb surface).
 constexpr double collapse_l0 = 0.1, collapse_h = 0.1;  // m: the scenes' column (2 L0 wide)
@@ -224,7 +279,7 @@ CollapseRun run_collapse(const CaseContext& ctx, const std::string& file, const 
 CaseResult run_granular_closed_forms(const CaseContext& ctx) {
   CaseResult r;
   r.description = "the Drucker-Prager soil (Bui et al. 2008) against closed forms: K0 in an oedometer, Rankine's "
-                  "active pressure, an infinite tilted layer at rest and flowing";
+                  "active pressure, an infinite tilted layer at rest and flowing, a layer sliding over rough beds";
   const Scene base = read_scene(ctx.case_dir / "oedometer.toml");
   const double nu = base.material->poisson_ratio, k0_exact = nu / (1.0 - nu);
   std::vector<OedometerRun> runs;
@@ -345,6 +400,76 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
   write_csv(ctx.report_dir / "regression" / "tilted_runs.csv", {"theta [deg]", "rows [1]", "steps [1]", "displacement [m]"},
             tl_keys);
   r.regression.push_back({"tilted_runs", 1e-9, 1e-15});
+  // The sliding layer: the bed holds what the soil can, on a no-slip bed and on a Coulomb one.
+  {
+    const Scene sl = read_scene(ctx.case_dir / "sliding_layer.toml");
+    const double phi_sl = sl.material->friction_angle * M_PI / 180.0, t_sl = std::tan(phi_sl);
+    const double strength = 3.0 * t_sl / std::sqrt(9.0 + 12.0 * t_sl * t_sl);  // 3 alpha_phi: tau / p in simple shear
+    const double gate_alpha = sl.sph->artificial_viscosity, below_mu = 0.2, above_mu = 1.0;
+    std::vector<SlidingRun> sliding = {run_sliding(ctx, 10, gate_alpha), run_sliding(ctx, 20, gate_alpha),
+                                       run_sliding(ctx, 10, gate_alpha, below_mu), run_sliding(ctx, 10, gate_alpha, above_mu),
+                                       run_sliding(ctx, 10, 1.0), run_sliding(ctx, 20, 1.0)};
+    if (ctx.extended) sliding.push_back(run_sliding(ctx, 40, 1.0));
+    const std::string strength_text = toml_number(std::round(strength * 1e4) / 1e4);
+    r.metrics.push_back({"sliding_no_slip_deceleration", sliding[1].deceleration, strength * g, 0.0, 0.05, "rel", "m/s^2",
+                         "analytic",
+                         "the layer's steady deceleration on the no-slip bed, 20 rows, alpha = " + toml_number(gate_alpha) +
+                             ": the soil's strength in simple shear, 3 alpha_phi g = " + strength_text + " g"});
+    r.metrics.push_back({"sliding_coulomb_below_deceleration", sliding[2].deceleration, below_mu * g, 0.0, 0.03, "rel",
+                         "m/s^2", "analytic",
+                         "on a Coulomb bed of mu = 0.2 < 3 alpha_phi, 10 rows: the wall slips, mu g"});
+    r.metrics.push_back({"sliding_coulomb_above_deceleration", sliding[3].deceleration, strength * g, 0.0, 0.05, "rel",
+                         "m/s^2", "analytic",
+                         "on a Coulomb bed of mu = 1 > 3 alpha_phi, 10 rows: the soil fails above the wall, so the wall holds no more than the "
+                             "soil, 3 alpha_phi g"});
+    std::vector<std::vector<double>> sl_keys;
+    for (const SlidingRun& run : sliding) {
+      // The closed form of this bed: the soil's strength, or the wall's mu where that is smaller.
+      const double expected = run.mu >= 0.0 ? std::min(run.mu, strength) : strength;
+      char bed[48] = "no-slip";
+      if (run.mu >= 0.0) std::snprintf(bed, sizeof bed, "Coulomb mu = %g", run.mu);
+      char note[480];
+      std::snprintf(note, sizeof note,
+                    "sliding layer, %s bed, alpha = %g, %d rows: steady deceleration %.4f m/s^2 = %.4f g (%+.1f %% of "
+                    "the closed form's %.4f g); over the first 0.02 s %.3f g; %ld steps, %.1f s; state hash %s",
+                    bed, run.alpha, run.rows, run.deceleration, run.deceleration / g,
+                    100.0 * (run.deceleration / (expected * g) - 1.0), expected, run.release / g, run.steps, run.wall_s,
+                    run.hash.c_str());
+      r.notes.push_back(note);
+      if (run.rows <= 20)  // the main job's runs
+        sl_keys.push_back({static_cast<double>(run.rows), run.alpha, run.mu, static_cast<double>(run.steps), run.deceleration});
+    }
+    // The plot: each run's mean velocity against the closed forms' straight lines.
+    std::vector<std::string> cols = {"time_s", "closed_strength", "closed_mu_below"};
+    for (const SlidingRun& run : sliding) cols.push_back(run.tag);
+    std::vector<std::vector<double>> rows;
+    for (std::size_t k = 0; k < sliding[0].t.size(); ++k) {
+      const double t = sliding[0].t[k];
+      std::vector<double> row = {t, std::max(0.0, sliding_u0 - strength * g * t), std::max(0.0, sliding_u0 - below_mu * g * t)};
+      for (const SlidingRun& run : sliding) row.push_back(k < run.u.size() ? run.u[k] : NAN);
+      rows.push_back(row);
+    }
+    write_csv(ctx.report_dir / "sliding_velocity.csv", cols, rows);
+    Plot psl;
+    psl.file = "sliding_layer.png";
+    psl.title = "a layer sliding over rough beds: its mean velocity against the closed forms";
+    psl.xlabel = "t [s]";
+    psl.ylabel = "mean velocity [m/s]";
+    psl.series.push_back({"sliding_velocity.csv", "time_s", "closed_strength", "closed form: 3 alpha_phi g (the soil's strength)", "lines"});
+    psl.series.push_back({"sliding_velocity.csv", "time_s", "closed_mu_below", "closed form: mu g (mu = 0.2)", "lines"});
+    for (const SlidingRun& run : sliding) {
+      char label[80];
+      if (run.mu >= 0.0)
+        std::snprintf(label, sizeof label, "Coulomb mu = %g, alpha = %g, %d rows", run.mu, run.alpha, run.rows);
+      else
+        std::snprintf(label, sizeof label, "no-slip, alpha = %g, %d rows", run.alpha, run.rows);
+      psl.series.push_back({"sliding_velocity.csv", "time_s", run.tag, label, "points"});
+    }
+    r.plots.push_back(psl);
+    write_csv(ctx.report_dir / "regression" / "sliding_runs.csv",
+              {"rows [1]", "artificial_viscosity [1]", "bed_friction [1]", "steps [1]", "deceleration [m/s^2]"}, sl_keys);
+    r.regression.push_back({"sliding_runs", 1e-9, 1e-12});
+  }
   // The extended part: the column collapse against Lube et al. 2005, measured, not a gate
   // (README): 10 and 20 rows on the wall-particle bed and on a Coulomb bed.
   if (ctx.extended) {
