@@ -455,16 +455,18 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
     psl.title = "a layer sliding over rough beds: its mean velocity against the closed forms";
     psl.xlabel = "t [s]";
     psl.ylabel = "mean velocity [m/s]";
-    psl.series.push_back({"sliding_velocity.csv", "time_s", "closed_strength", "closed form: 3 alpha_phi g (the soil's strength)", "lines"});
-    psl.series.push_back({"sliding_velocity.csv", "time_s", "closed_mu_below", "closed form: mu g (mu = 0.2)", "lines"});
+    psl.series.push_back({"sliding_velocity.csv", "time_s", "closed_strength", "closed form, 3 alpha_phi g", "lines"});
+    psl.series.push_back({"sliding_velocity.csv", "time_s", "closed_mu_below", "closed form, mu g (mu = 0.2)", "lines"});
     for (const SlidingRun& run : sliding) {
       char label[80];
       if (run.mu >= 0.0)
-        std::snprintf(label, sizeof label, "Coulomb mu = %g, alpha = %g, %d rows", run.mu, run.alpha, run.rows);
+        std::snprintf(label, sizeof label, "mu = %g, alpha = %g, %d rows", run.mu, run.alpha, run.rows);
       else
         std::snprintf(label, sizeof label, "no-slip, alpha = %g, %d rows", run.alpha, run.rows);
       psl.series.push_back({"sliding_velocity.csv", "time_s", run.tag, label, "points"});
     }
+    psl.extra.push_back("set key inside top right");
+    psl.extra.push_back("set yrange [0:1.05]");
     r.plots.push_back(psl);
     write_csv(ctx.report_dir / "regression" / "sliding_runs.csv",
               {"rows [1]", "artificial_viscosity [1]", "bed_friction [1]", "steps [1]", "deceleration [m/s^2]"}, sl_keys);
