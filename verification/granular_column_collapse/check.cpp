@@ -4,8 +4,7 @@
 // Section 5.1), a column of a = H / L0 = 0.5 released against a back wall in plane strain. The
 // experiment's final surface (digitised from their figure; reference_data/granular_column_collapse)
 // gives the run-out (L - L0) / L0, gated within 10 % at 20 rows (issue 17), and the shape of the
-// deposit, reported, with the run-out where the deposit is one bar thick as a continuum (the
-// experiment's own edge; reported since 2026-12-25). The bed is no-slip, as the re-simulations whose parameters the scene takes
+// deposit, reported. The bed is no-slip, as the re-simulations whose parameters the scene takes
 // model it. 10 and 20 rows in the main job, with two sensitivities reported beside them (the
 // artificial viscosity at a tenth, a Coulomb bed of wall particles at mu = tan phi); 40 rows in
 // the extended part. See README.md.
@@ -28,8 +27,6 @@ namespace sphfdem::verification {
 namespace {
 
 constexpr double l0 = 0.2, height = 0.1;  // m: the column (the scene's is 2 L0 wide, symmetric)
-// The bins of the continuum thickness: the coarsest dp (10 rows), the same at every resolution.
-constexpr double one_bar_bin = 0.01;        // m
 
 struct Experiment {
   std::vector<double> x, z;  // the final surface [m], x from the back wall
@@ -60,36 +57,12 @@ struct Variant {
   bool coulomb_bed() const { return bed_friction >= 0.0; }
 };
 
-// The deposit's thickness as a continuum: the particles' volume m / rho per unit bed area, in bins
-// `bin` wide along |x| (both halves folded), over the periodic depth. Returns the outer edge of the
-// deposit where that thickness last falls to `thickness` going outwards (linear between bin
-// centres), from the wall [m]. The particles' mass is rho0 dp^3 (the fluid box's lattice).
-double thickness_reach(const std::filesystem::path& snapshot, double dp, double rho0, double bin, double thickness) {
-  const auto x = read_hdf5_dataset(snapshot, "/nodes/position").values;
-  const auto rho = read_hdf5_dataset(snapshot, "/nodes/density").values;
-  const double depth = 8.0 * dp, mass = rho0 * dp * dp * dp;
-  const auto bins = static_cast<std::size_t>(std::lround(0.6 / bin));
-  std::vector<double> h(bins, 0.0);
-  for (std::size_t i = 0; 3 * i + 2 < x.size() && i < rho.size(); ++i) {
-    if (x[3 * i + 2] < 0.0) continue;  // the bed's particles
-    const auto b = std::min(static_cast<std::size_t>(std::abs(x[3 * i]) / bin), bins - 1);
-    h[b] += mass / rho[i] / (2.0 * bin * depth);
-  }
-  for (std::size_t b = bins; b-- > 0;)
-    if (h[b] >= thickness) {
-      const double centre = (b + 0.5) * bin;
-      return b + 1 < bins ? centre + bin * (h[b] - thickness) / (h[b] - h[b + 1]) : centre;
-    }
-  return 0.0;
-}
-
 struct CollapseRun {
   int rows = 0;
   Variant variant;
   double alpha = 0.0;  // Monaghan's artificial viscosity of the run [1]
   double dp = 0.0, end_time = 0.0, runout = 0.0, wall_height = 0.0, surface_rms = 0.0, last_move = 0.0;
   double wall_s = 0.0, toe = 0.0;
-  double one_bar = 0.0;  // (L - L0) / L0 with L where the deposit is one bar thick (thickness_reach)
   long steps = 0, particles = 0;
   int threads = 0;
   std::string hash;
@@ -143,8 +116,6 @@ CollapseRun run_collapse(const CaseContext& ctx, const Experiment& exp, int rows
   for (std::size_t b = 0; b < bins.size(); ++b)
     if (bins[b] > 0.0) c.surface.push_back({(b + 0.5) * dp, bins[b]});
   c.wall_height = bins[0];
-  c.one_bar = (thickness_reach(snapshot_at(snaps, end_time), dp, scene.material->reference_density, one_bar_bin,
-                               exp.z.back()) - l0) / l0;
   // The surface against the experiment's points: the SPH top of the bin each point falls in
   // (zero beyond the deposit), RMS in units of H.
   double sum = 0.0;
@@ -207,18 +178,16 @@ CaseResult run_granular_column_collapse(const CaseContext& ctx) {
     // Where the experiment's deposit is one particle thick: the edge a continuum of particles dp
     // high can represent (a diagnostic, devised after the first runs; README).
     const double reach_dp = exp.reach(c.dp);
-    char note[1024];
+    char note[768];
     std::snprintf(note, sizeof note,
                   "%s (dp = %.4g m, to %.2g s): (L - L0) / L0 = %.3f against the experiment's %.3f (%+.1f %%), "
                   "edge at %.4f m; height at the back wall %.4f m (experiment %.4f m); surface RMS against the "
                   "experiment's points %.3f H; the front moved %.2f mm over the last 0.1 s; where the experiment's "
-                  "deposit is one dp thick: x = %.4f m (the SPH edge %+.1f %% of it); where the SPH deposit is one bar "
-                  "(%.1f mm) thick, in %g mm bins: (L - L0) / L0 = %.3f (%+.1f %%); %ld particles, %ld steps, %.1f s "
+                  "deposit is one dp thick: x = %.4f m (the SPH edge %+.1f %% of it); %ld particles, %ld steps, %.1f s "
                   "on %d threads; state hash %s",
                   label.c_str(), c.dp, c.end_time, c.runout, measured, 100.0 * (c.runout - measured) / measured, c.toe,
                   c.wall_height, exp.z.front(), c.surface_rms, 1e3 * c.last_move, reach_dp,
-                  100.0 * (c.toe - reach_dp) / reach_dp, 1e3 * exp.z.back(), 1e3 * one_bar_bin, c.one_bar,
-                  100.0 * (c.one_bar - measured) / measured, c.particles, c.steps, c.wall_s, c.threads, c.hash.c_str());
+                  100.0 * (c.toe - reach_dp) / reach_dp, c.particles, c.steps, c.wall_s, c.threads, c.hash.c_str());
     r.notes.push_back(note);
     write_csv(ctx.report_dir / ("surface_" + tag + ".csv"), {"x_m", "z_m"}, c.surface);
     ps.series.push_back({"surface_" + tag + ".csv", "x_m", "z_m", "SPH, " + label, "lines"});
@@ -257,26 +226,6 @@ CaseResult run_granular_column_collapse(const CaseContext& ctx) {
       r.notes.push_back("extended: the run-out over 10, 20 and 40 rows does not converge monotonically; no "
                         "extrapolation");
     }
-    // The same for the run-out where the deposit is one bar thick (a continuum's thickness, the
-    // experiment's own definition of its edge; devised on 2026-12-25 after the first 40-row runs,
-    // reported, never gated: README).
-    const double b1 = runs[1].one_bar - runs[0].one_bar, b2 = runs[2].one_bar - runs[1].one_bar;
-    char note[640];
-    if (b1 != 0.0 && b2 != 0.0 && b2 / b1 > 0.0 && b2 / b1 < 1.0) {
-      const double order = std::log(b1 / b2) / std::log(2.0);
-      const double limit = runs[2].one_bar + b2 / (std::pow(2.0, order) - 1.0);
-      std::snprintf(note, sizeof note,
-                    "extended: where the deposit is one bar thick, (L - L0) / L0 = %.3f, %.3f, %.3f at 10, 20 and 40 "
-                    "rows, observed order %.2f, Richardson %.3f against the experiment's %.3f (%+.1f %%); reported, "
-                    "not gated (README)",
-                    runs[0].one_bar, runs[1].one_bar, runs[2].one_bar, order, limit, measured,
-                    100.0 * (limit - measured) / measured);
-    } else {
-      std::snprintf(note, sizeof note,
-                    "extended: where the deposit is one bar thick, (L - L0) / L0 = %.3f, %.3f, %.3f at 10, 20 and 40 "
-                    "rows: not monotonic, no extrapolation", runs[0].one_bar, runs[1].one_bar, runs[2].one_bar);
-    }
-    r.notes.push_back(note);
   }
   // The fronts at the snapshot times of the longest run (every run snapshots every 0.1 s).
   std::vector<std::string> cols = {"time_s"};
