@@ -33,6 +33,12 @@ namespace {
 constexpr double depth = 1.0;  // m, the layer
 constexpr double g = 9.81;     // m/s^2
 
+// alpha_phi of the plane-strain cone matched to Mohr-Coulomb (Bui 2008 Eq. 24), phi in radians.
+double plane_strain_alpha(double phi) {
+  const double t = std::tan(phi);
+  return t / std::sqrt(9.0 + 12.0 * t * t);
+}
+
 struct OedometerRun {
   double dp = 0.0, k0 = 0.0, k0_y = 0.0, sigma_l2 = 0.0, floor_force = 0.0, weight = 0.0, max_speed = 0.0;
   double wall_s = 0.0;
@@ -186,6 +192,12 @@ struct SlidingRun {
   long steps = 0;
   std::string hash, tag;
   std::vector<double> t, u;  // the series' time [s] and mean_vx [m/s]
+  // "no-slip" or "Coulomb mu = ..." for the notes and the plot.
+  std::string bed() const {
+    char b[48] = "no-slip";
+    if (mu >= 0.0) std::snprintf(b, sizeof b, "Coulomb mu = %g", mu);
+    return b;
+  }
 };
 
 SlidingRun run_sliding(const CaseContext& ctx, int rows, double alpha, double mu = -1.0) {
@@ -367,7 +379,7 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
   // The infinite tilted layer: at rest below the cone's limit for its at-rest state, flowing above.
   const Scene tl = read_scene(ctx.case_dir / "tilted_layer.toml");
   const double phi_tl = tl.material->friction_angle * M_PI / 180.0, nu_tl = tl.material->poisson_ratio;
-  const double alpha = std::tan(phi_tl) / std::sqrt(9.0 + 12.0 * std::tan(phi_tl) * std::tan(phi_tl));
+  const double alpha = plane_strain_alpha(phi_tl);
   const double k0_tl = nu_tl / (1.0 - nu_tl);
   const double theta_c =
       std::atan(std::sqrt(alpha * alpha * (2.0 * k0_tl + 1.0) * (2.0 * k0_tl + 1.0) - (k0_tl - 1.0) * (k0_tl - 1.0) / 3.0)) *
@@ -403,8 +415,7 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
   // The sliding layer: the bed holds what the soil can, on a no-slip bed and on a Coulomb one.
   {
     const Scene sl = read_scene(ctx.case_dir / "sliding_layer.toml");
-    const double phi_sl = sl.material->friction_angle * M_PI / 180.0, t_sl = std::tan(phi_sl);
-    const double strength = 3.0 * t_sl / std::sqrt(9.0 + 12.0 * t_sl * t_sl);  // 3 alpha_phi: tau / p in simple shear
+    const double strength = 3.0 * plane_strain_alpha(sl.material->friction_angle * M_PI / 180.0);  // tau / p in simple shear
     const double gate_alpha = sl.sph->artificial_viscosity, below_mu = 0.2, above_mu = 1.0;
     std::vector<SlidingRun> sliding = {run_sliding(ctx, 10, gate_alpha), run_sliding(ctx, 20, gate_alpha),
                                        run_sliding(ctx, 10, gate_alpha, below_mu), run_sliding(ctx, 10, gate_alpha, above_mu),
@@ -426,13 +437,11 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
     for (const SlidingRun& run : sliding) {
       // The closed form of this bed: the soil's strength, or the wall's mu where that is smaller.
       const double expected = run.mu >= 0.0 ? std::min(run.mu, strength) : strength;
-      char bed[48] = "no-slip";
-      if (run.mu >= 0.0) std::snprintf(bed, sizeof bed, "Coulomb mu = %g", run.mu);
       char note[480];
       std::snprintf(note, sizeof note,
                     "sliding layer, %s bed, alpha = %g, %d rows: steady deceleration %.4f m/s^2 = %.4f g (%+.1f %% of "
                     "the closed form's %.4f g); over the first 0.02 s %.3f g; %ld steps, %.1f s; state hash %s",
-                    bed, run.alpha, run.rows, run.deceleration, run.deceleration / g,
+                    run.bed().c_str(), run.alpha, run.rows, run.deceleration, run.deceleration / g,
                     100.0 * (run.deceleration / (expected * g) - 1.0), expected, run.release / g, run.steps, run.wall_s,
                     run.hash.c_str());
       r.notes.push_back(note);
@@ -459,10 +468,7 @@ CaseResult run_granular_closed_forms(const CaseContext& ctx) {
     psl.series.push_back({"sliding_velocity.csv", "time_s", "closed_mu_below", "closed form, mu g (mu = 0.2)", "lines"});
     for (const SlidingRun& run : sliding) {
       char label[80];
-      if (run.mu >= 0.0)
-        std::snprintf(label, sizeof label, "mu = %g, alpha = %g, %d rows", run.mu, run.alpha, run.rows);
-      else
-        std::snprintf(label, sizeof label, "no-slip, alpha = %g, %d rows", run.alpha, run.rows);
+      std::snprintf(label, sizeof label, "%s, alpha = %g, %d rows", run.bed().c_str(), run.alpha, run.rows);
       psl.series.push_back({"sliding_velocity.csv", "time_s", run.tag, label, "points"});
     }
     psl.extra.push_back("set key inside top right");
