@@ -28,6 +28,8 @@ add_library(sphfdem_solver
   sph/viscoplastic_flow.cpp
   sph/neighbour_grid.cpp
   sph/candidate_filter_avx512.cpp
+  sph/pair_scalars.cpp
+  sph/pair_scalars_avx512.cpp
   sph/inflow.cpp
   sph/laplacian_correction.cpp
   sph/drucker_prager.cpp
@@ -78,6 +80,13 @@ add_dependencies(sphfdem_solver sphfdem_build_info)
 # and r^2 are the scalar loop's bits (sph/candidate_filter.hpp).
 set_source_files_properties(sph/candidate_filter_avx512.cpp PROPERTIES
   COMPILE_OPTIONS "-mavx512f;-mavx512vl;-ffp-contract=off")
+# The pair scalars' loop, compiled twice (sph/pair_scalars.hpp): both without contraction, so
+# that the two forms agree bit for bit on any build, and without errno from the square root
+# (which changes no value: r^2 >= 0), whose branch kept the loop from vectorising.
+set_source_files_properties(sph/pair_scalars_avx512.cpp PROPERTIES
+  COMPILE_OPTIONS "-mavx512f;-mavx512vl;-ffp-contract=off;-fno-math-errno")
+set_source_files_properties(sph/pair_scalars.cpp PROPERTIES
+  COMPILE_OPTIONS "-ffp-contract=off;-fno-math-errno")
 target_include_directories(sphfdem_solver PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_include_directories(sphfdem_solver SYSTEM PRIVATE ${HDF5_INCLUDE_DIRS})
 target_compile_options(sphfdem_solver PRIVATE ${SPHFDEM_WARNINGS})

@@ -9,6 +9,7 @@ add_executable(sphfdem_unit_tests
   test_io.cpp
   test_harness.cpp
   test_sph.cpp
+  test_pair_scalars.cpp
   test_inflow.cpp
   test_fdem.cpp
   test_geometry.cpp

@@ -7,6 +7,7 @@
 #include "sph/granular_flow.hpp"
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
+#include "sph/pair_scalars.hpp"
 #include "sph/pair_shear_rate.hpp"
 #include "sph/wall_friction.hpp"
 
@@ -73,6 +74,7 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
   double* power_av_ = work.power_av.data();
   double* power_wall_ = work.power_wall.data();
   double* power_delta_ = work.power_delta.data();
+  const GradFactorConstants kernel_constants = grad_factor_constants(kernel);
   const NeighbourGrid& fluid_grid = grids.fluid;
   const NeighbourGrid* wall_grid = grids.walls;
   const std::uint32_t* sorted = fluid_grid.sorted().data();
@@ -122,127 +124,139 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
     double fwx = 0.0, fwy = 0.0, fwz = 0.0, mfx = 0.0, mfy = 0.0, mfz = 0.0, nx = 0.0, ny = 0.0, nz = 0.0;
     double nw = 0.0, wvx = 0.0, wvy = 0.0, wvz = 0.0;
     std::size_t slot = implicit ? cursor[i] : 0;
-    // Fluid pairs, each once: i's share here, j's added to its arrays (j sorts after i).
+    double pair_f[NeighbourGrid::buffer_capacity], pair_vdotr[NeighbourGrid::buffer_capacity],
+        pair_av[NeighbourGrid::buffer_capacity];
+    // Fluid pairs, each once: i's share here, j's added to its arrays (j sorts after i), a
+    // buffer of neighbours at a time: first the buffer's square roots and divisions in one
+    // vector loop (sph/pair_scalars.hpp: F, v_ij . x_ij and Monaghan's term, the bits the pair
+    // body computed itself before), then the pairs one by one in the neighbours' order.
     // always_inline: the pair body is large, and a call per pair costs a fifth of the step.
-    fluid_grid.for_each_later_neighbour(s, x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
-                                                        __attribute__((always_inline)) {
-      if (sleeper && asleep[j]) return;
-      const PairIn& J = in[j];
-      PairOut& O = out[j];
-      const double f = kernel.grad_factor(std::sqrt(r2));
-      const double rhoj = J.rho, mj = J.m;
-      const double vx = vxi - J.vx, vy = vyi - J.vy, vz = vzi - J.vz;
-      const double vdotr = vx * dx + vy * dy + vz * dz;  // the same from j's side: v_ji . x_ji
-      if (fused) {
-        count += 2;
-        drho += mj * f * vdotr;
-        O.drho += mi * f * vdotr;
-        if (delta_term > 0.0) {
-          // antisymmetric: j's difference is -d, exactly
-          const double d = density_diffusion_pair(terms, g, rhoj, rhoi, f, dx, dy, dz);
-          const double ddi = d * J.vol, ddj = -d * voli;
-          drho -= ddi;
-          O.drho -= ddj;
-          if (budget) {
-            ddelta -= ddi;
-            power_delta_[j] -= mj * J.prho2 * ddj;
+    fluid_grid.for_each_later_neighbour_batch(s, x, y, z, [&](int nb, const std::uint32_t* bq, const double* bx,
+                                                              const double* by, const double* bz, const double* br2)
+                                                              __attribute__((always_inline)) {
+      pair_scalars({in, bq, bx, by, bz, br2, vxi, vyi, vzi, rhoi, ci, kernel_constants, alpha, h, eta2}, nb,
+                   {pair_f, pair_vdotr, pair_av});
+      for (int t = 0; t < nb; ++t) {
+        const std::uint32_t j = bq[t];
+        if (sleeper && asleep[j]) continue;
+        const double dx = bx[t], dy = by[t], dz = bz[t], r2 = br2[t];
+        const PairIn& J = in[j];
+        PairOut& O = out[j];
+        const double f = pair_f[t];
+        const double rhoj = J.rho, mj = J.m;
+        const double vx = vxi - J.vx, vy = vyi - J.vy, vz = vzi - J.vz;
+        const double vdotr = pair_vdotr[t];  // the same from j's side: v_ji . x_ji
+        if (fused) {
+          count += 2;
+          drho += mj * f * vdotr;
+          O.drho += mi * f * vdotr;
+          if (delta_term > 0.0) {
+            // antisymmetric: j's difference is -d, exactly
+            const double d = density_diffusion_pair(terms, g, rhoj, rhoi, f, dx, dy, dz);
+            const double ddi = d * J.vol, ddj = -d * voli;
+            drho -= ddi;
+            O.drho -= ddj;
+            if (budget) {
+              ddelta -= ddi;
+              power_delta_[j] -= mj * J.prho2 * ddj;
+            }
           }
         }
-      }
-      double pij = pi_term + J.prho2;
-      double av = 0.0;
-      if (alpha > 0.0) {
-        // Monaghan's term acts on approaching pairs only. Half the pairs approach, at random, so
-        // a branch on vdotr < 0 mispredicts often; min(vdotr, 0) gives the term exactly zero
-        // (and pij unchanged) for the others without one.
-        // -alpha cbar mu_ij / rhobar, mu_ij = h min(v.x, 0) / (r^2 + eta^2), in one division
-        const double cbar = 0.5 * (ci + J.c);
-        av = -alpha * cbar * h * std::min(vdotr, 0.0) / ((r2 + eta2) * (0.5 * (rhoi + rhoj)));
-        pij += av;
-      }
-      // symmetric: momentum kept. The fused pass has no corrections (every scale is 1, and so
-      // is their mean, exactly): it skips the load.
-      const double gscale = fused ? 1.0 : 0.5 * (gi + gscale_[j]);
-      const double q = pij * f * gscale;
-      const double pfi = -mj * q, pfj = mi * q;  // along x_ij; x_ji = -x_ij for j
-      axi += pfi * dx;
-      ayi += pfi * dy;
-      azi += pfi * dz;
-      O.ax += pfj * dx;
-      O.ay += pfj * dy;
-      O.az += pfj * dz;
-      if (stress) {
-        // (s_i / rho_i^2 + s_j / rho_j^2 + (R_i + R_j) f^n) . grad W, Bui et al. 2008 Eq. 25
-        const bool art_pair = artificial && (tension[i] | tension[j]);
-        const double fn = art_pair ? std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n) : 0.0;
-        double tr[3];
-        soil_pair_traction(sterm + 6 * i, sterm + 6 * static_cast<long>(j), art_pair ? art + 6 * i : nullptr,
-                           art_pair ? art + 6 * static_cast<long>(j) : nullptr, fn, dx, dy, dz, tr);
-        const double c = f * gscale;
-        const double tx = tr[0] * c, ty = tr[1] * c, tz = tr[2] * c;
-        axi += mj * tx;
-        ayi += mj * ty;
-        azi += mj * tz;
-        O.ax -= mi * tx;
-        O.ay -= mi * ty;
-        O.az -= mi * tz;
-      }
-      if (budget && asleep && (sleeper || asleep[j])) {
-        // A sleeper's density does not change: the pressure work through it on the awake one is
-        // booked as a boundary's, -m_a m_s p_s / rho_s^2 F g v_a . x_as, as a fixed wall's
-        // (its continuity share on the awake side is in the awake one's density).
-        if (sleeper)
-          power_wall_[j] += mj * mi * pi_term * f * gscale * (J.vx * dx + J.vy * dy + J.vz * dz);
-        else
-          wall_power += -mj * f * gscale * J.prho2 * (vxi * dx + vyi * dy + vzi * dz);
-      }
-      if (budget) {
-        // v . (this pair's artificial term) for each side
-        const double avq = av * f * gscale;
-        av_power += -mj * avq * (vxi * dx + vyi * dy + vzi * dz);
-        power_av_[j] += mj * mi * avq * (J.vx * dx + J.vy * dy + J.vz * dz);
-      }
-      if (viscous) {
-        // r^2 with its renormalisation, the pair's mean so that momentum is kept: the scalar
-        // (3 / tr M) r^2, or the tensor's x^T A x.
-        const double weight =
-            tensor ? 0.5 * (quadratic_form(lap_tensor + 6 * i, dx, dy, dz) +
-                            quadratic_form(lap_tensor + 6 * static_cast<long>(j), dx, dy, dz))
-                   : 0.5 * (li + lscale_[j]) * r2;
-        // Twice the pair's viscosity, the material's pair term (sph/viscoplastic_flow.hpp).
-        double mu2;
-        if (pair_rate) {
-          const double rate = pair_shear_rate(grad_v + 9 * i, grad_v + 9 * static_cast<long>(j), dx, dy, dz, r2,
-                                              gvx[i] - gvx[j], gvy[i] - gvy[j], gvz[i] - gvz[j]);
-          mu2 = material.pair_viscosity2_at_rate(rate, 0.5 * (p_[i] + p_[j]), implicit ? nullptr : &mu_max);
-        } else {
-          mu2 = material.pair_viscosity2(mu_[i], mu_[j]);
+        double pij = pi_term + J.prho2;
+        double av = 0.0;
+        if (alpha > 0.0) {
+          // Monaghan's term acts on approaching pairs only. Half the pairs approach, at random, so
+          // a branch on vdotr < 0 mispredicts often; min(vdotr, 0) gives the term exactly zero
+          // (and pij unchanged) for the others without one.
+          // -alpha cbar mu_ij / rhobar, mu_ij = h min(v.x, 0) / (r^2 + eta^2), in one division
+          // (sph/pair_scalars_loop.inc)
+          av = pair_av[t];
+          pij += av;
         }
-        const double c = weight * mu2 * f / (rhoi * rhoj * (r2 + eta2));
-        const double vfi = c * mj, vfj = c * mi;
-        if (implicit) {
-          // a_i = sum_j (-vf) (v_j - v_i), and the same in j's row
-          visc_col[slot] = j, visc_coef[slot] = -vfi;
-          ++slot;
-          const std::size_t sj = cursor[j]++;
-          visc_col[sj] = static_cast<std::uint32_t>(i), visc_coef[sj] = -vfj;
-        } else {
-          axi += vfi * vx;
-          ayi += vfi * vy;
-          azi += vfi * vz;
-          O.ax -= vfj * vx;
-          O.ay -= vfj * vy;
-          O.az -= vfj * vz;
-          if (budget) {
-            visc_power += vfi * (vxi * vx + vyi * vy + vzi * vz);
-            power_visc_[j] -= J.m * vfj * (J.vx * vx + J.vy * vy + J.vz * vz);
+        // symmetric: momentum kept. The fused pass has no corrections (every scale is 1, and so
+        // is their mean, exactly): it skips the load.
+        const double gscale = fused ? 1.0 : 0.5 * (gi + gscale_[j]);
+        const double q = pij * f * gscale;
+        const double pfi = -mj * q, pfj = mi * q;  // along x_ij; x_ji = -x_ij for j
+        axi += pfi * dx;
+        ayi += pfi * dy;
+        azi += pfi * dz;
+        O.ax += pfj * dx;
+        O.ay += pfj * dy;
+        O.az += pfj * dz;
+        if (stress) {
+          // (s_i / rho_i^2 + s_j / rho_j^2 + (R_i + R_j) f^n) . grad W, Bui et al. 2008 Eq. 25
+          const bool art_pair = artificial && (tension[i] | tension[j]);
+          const double fn = art_pair ? std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n) : 0.0;
+          double tr[3];
+          soil_pair_traction(sterm + 6 * i, sterm + 6 * static_cast<long>(j), art_pair ? art + 6 * i : nullptr,
+                             art_pair ? art + 6 * static_cast<long>(j) : nullptr, fn, dx, dy, dz, tr);
+          const double c = f * gscale;
+          const double tx = tr[0] * c, ty = tr[1] * c, tz = tr[2] * c;
+          axi += mj * tx;
+          ayi += mj * ty;
+          azi += mj * tz;
+          O.ax -= mi * tx;
+          O.ay -= mi * ty;
+          O.az -= mi * tz;
+        }
+        if (budget && asleep && (sleeper || asleep[j])) {
+          // A sleeper's density does not change: the pressure work through it on the awake one is
+          // booked as a boundary's, -m_a m_s p_s / rho_s^2 F g v_a . x_as, as a fixed wall's
+          // (its continuity share on the awake side is in the awake one's density).
+          if (sleeper)
+            power_wall_[j] += mj * mi * pi_term * f * gscale * (J.vx * dx + J.vy * dy + J.vz * dz);
+          else
+            wall_power += -mj * f * gscale * J.prho2 * (vxi * dx + vyi * dy + vzi * dz);
+        }
+        if (budget) {
+          // v . (this pair's artificial term) for each side
+          const double avq = av * f * gscale;
+          av_power += -mj * avq * (vxi * dx + vyi * dy + vzi * dz);
+          power_av_[j] += mj * mi * avq * (J.vx * dx + J.vy * dy + J.vz * dz);
+        }
+        if (viscous) {
+          // r^2 with its renormalisation, the pair's mean so that momentum is kept: the scalar
+          // (3 / tr M) r^2, or the tensor's x^T A x.
+          const double weight =
+              tensor ? 0.5 * (quadratic_form(lap_tensor + 6 * i, dx, dy, dz) +
+                              quadratic_form(lap_tensor + 6 * static_cast<long>(j), dx, dy, dz))
+                     : 0.5 * (li + lscale_[j]) * r2;
+          // Twice the pair's viscosity, the material's pair term (sph/viscoplastic_flow.hpp).
+          double mu2;
+          if (pair_rate) {
+            const double rate = pair_shear_rate(grad_v + 9 * i, grad_v + 9 * static_cast<long>(j), dx, dy, dz, r2,
+                                                gvx[i] - gvx[j], gvy[i] - gvy[j], gvz[i] - gvz[j]);
+            mu2 = material.pair_viscosity2_at_rate(rate, 0.5 * (p_[i] + p_[j]), implicit ? nullptr : &mu_max);
+          } else {
+            mu2 = material.pair_viscosity2(mu_[i], mu_[j]);
+          }
+          const double c = weight * mu2 * f / (rhoi * rhoj * (r2 + eta2));
+          const double vfi = c * mj, vfj = c * mi;
+          if (implicit) {
+            // a_i = sum_j (-vf) (v_j - v_i), and the same in j's row
+            visc_col[slot] = j, visc_coef[slot] = -vfi;
+            ++slot;
+            const std::size_t sj = cursor[j]++;
+            visc_col[sj] = static_cast<std::uint32_t>(i), visc_coef[sj] = -vfj;
+          } else {
+            axi += vfi * vx;
+            ayi += vfi * vy;
+            azi += vfi * vz;
+            O.ax -= vfj * vx;
+            O.ay -= vfj * vy;
+            O.az -= vfj * vz;
+            if (budget) {
+              visc_power += vfi * (vxi * vx + vyi * vy + vzi * vz);
+              power_visc_[j] -= J.m * vfj * (J.vx * vx + J.vy * vy + J.vz * vz);
+            }
           }
         }
-      }
-      if (energy) {
-        const double e = 0.5 * pij * vdotr * f * gscale;
-        dei += mj * e;
-        de_[j] += mi * e;
+        if (energy) {
+          const double e = 0.5 * pij * vdotr * f * gscale;
+          dei += mj * e;
+          de_[j] += mi * e;
+        }
       }
     }, &fluid_stencil[slab]);
     // Wall pairs: i's share only (walls take no rates; their reactions are wall_reactions'). A

@@ -130,6 +130,18 @@ class NeighbourGrid {
     visit(x[p], y[p], z[p], x, y, z, s + 1, f, cache);
   }
 
+  // The same neighbours in the same order, handed over a buffer at a time:
+  // g(count, j, dx, dy, dz, r2) with arrays of `count` (at most buffer_capacity) entries, so that
+  // the caller can compute a pair term for the whole buffer in one vector loop
+  // (sph/pair_scalars.hpp) before it adds the terms up.
+  template <class G>
+  void for_each_later_neighbour_batch(std::uint32_t s, const double* x, const double* y, const double* z, G&& g,
+                                      StencilCache* cache = nullptr) const {
+    const std::uint32_t p = sorted_[s];
+    visit_batches(x[p], y[p], z[p], x, y, z, s + 1, g, cache);
+  }
+  static constexpr int buffer_capacity = 128;
+
   // Whether the visits may use the vector candidate filter (sph/candidate_filter.hpp) where the
   // CPU has it (the default): the same neighbours in the same order either way; tests compare
   // the two. Takes effect at the next build.
@@ -345,10 +357,21 @@ class NeighbourGrid {
   template <class F>
   void visit(double px, double py, double pz, const double* x, const double* y, const double* z, std::uint32_t first,
              F& f, StencilCache* cache) const {
+    const auto each = [&](int nb, const std::uint32_t* bq, const double* bx, const double* by, const double* bz,
+                          const double* br2) __attribute__((always_inline)) {
+      for (int t = 0; t < nb; ++t) f(bq[t], bx[t], by[t], bz[t], br2[t]);
+    };
+    visit_batches(px, py, pz, x, y, z, first, each, cache);
+  }
+
+  // The same, a buffer of neighbours at a time (for_each_later_neighbour_batch).
+  template <class G>
+  void visit_batches(double px, double py, double pz, const double* x, const double* y, const double* z,
+                     std::uint32_t first, G& batch, StencilCache* cache) const {
     Range ranges[max_ranges];
     const int nr = sparse_ && cache ? cached_stencil_ranges(px, py, pz, first, ranges, *cache)
                                     : stencil_ranges(px, py, pz, first, ranges);
-    constexpr int capacity = 128;
+    constexpr int capacity = buffer_capacity;
     // room for the vector filter's last group of eight past the capacity
     std::uint32_t bq[capacity + 8];
     double bx[capacity + 8], by[capacity + 8], bz[capacity + 8], br2[capacity + 8];
@@ -373,7 +396,7 @@ class NeighbourGrid {
         }
         if (s == g.end && ++r < nr) s = ranges[r].begin;
       }
-      for (int t = 0; t < nb; ++t) f(bq[t], bx[t], by[t], bz[t], br2[t]);
+      batch(nb, bq, bx, by, bz, br2);
     }
   }
 

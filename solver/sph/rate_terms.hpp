@@ -10,6 +10,7 @@
 #include "core/types.hpp"
 #include "sph/implicit_viscosity.hpp"
 #include "sph/laplacian_correction.hpp"
+#include "sph/pair_fields.hpp"
 
 namespace sphfdem {
 
@@ -50,15 +51,6 @@ struct GradientSums {
 };
 
 // Work arrays of one evaluation of the rates; sized by the parts that fill them.
-// The momentum pass's packed copies of a fluid particle's fields that its pairs read (velocity,
-// density, mass, p / rho^2, sound speed, volume), one cache line each, and of the sums its
-// pairs add to (acceleration, and the density rate of the fused pass).
-struct alignas(64) PairIn {
-  double vx, vy, vz, rho, m, prho2, c, vol;
-};
-struct alignas(32) PairOut {
-  double ax, ay, az, drho;
-};
 
 struct RateWork {
   std::vector<GradientSums> sums;  // per fluid particle (the velocity-gradient pass)

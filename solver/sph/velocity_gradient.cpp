@@ -6,6 +6,7 @@
 #include "sph/kernel.hpp"
 #include "sph/laplacian_correction.hpp"
 #include "sph/pair_schedule.hpp"
+#include "sph/pair_scalars.hpp"
 
 namespace sphfdem {
 
@@ -60,6 +61,7 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
   const std::uint8_t* idle = work.idle.data();
   // The stencils of the last cell each slab visited, in the fluid's grid and the walls'.
   std::array<NeighbourGrid::StencilCache, PairSchedule::max_slabs> fluid_stencil, wall_stencil;
+  const GradFactorConstants kernel_constants = grad_factor_constants(kernel);
   grids.schedule.run([&](std::uint32_t s, int slab) {
     const long i = sorted[s];
     const bool sleeper = asleep && asleep[i];
@@ -70,44 +72,53 @@ long long gradient_pass(ParticleArrays& P, const PairGrids& grids, const K& kern
     double b00 = 0, b01 = 0, b02 = 0, b11 = 0, b12 = 0, b22 = 0, lap = 0, ddelta = 0.0;
     LaplacianMoments moments;
     double count = 0;
-    grids.fluid.for_each_later_neighbour(s, x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2)
-                                                        __attribute__((always_inline)) {
-      if (sleeper && asleep[j]) return;
-      ++count;
-      GradientSums& J = sums[j];
-      J.count += 1.0;
-      const double f = kernel.grad_factor(std::sqrt(r2));
-      const double volj = volume[j];
-      // continuity: the same (v_i - v_j) . x_ij from either side
-      const double dot = (vxi - vx_[j]) * dx + (vyi - vy_[j]) * dy + (vzi - vz_[j]) * dz;
-      drho += mass_[j] * f * dot;
-      J.drho += mi * f * dot;
-      if (diffusion) {
-        const double d = density_diffusion_pair(terms, g, rho_[j], rhoi, f, dx, dy, dz);  // -d from j's side
-        const double ddi = d * volj, ddj = -d * voli;
-        drho -= ddi, ddelta -= ddi;
-        J.drho -= ddj, J.ddelta -= ddj;
-      }
-      // velocity gradient: (v_j - v_i) F (x) x_ij for i, (v_i - v_j) F (x) x_ji, the same, for j
-      const double ux = (gvx[j] - gxi) * f, uy = (gvy[j] - gyi) * f, uz = (gvz[j] - gzi) * f;
-      const double uxi = ux * volj, uyi = uy * volj, uzi = uz * volj;
-      g00 += uxi * dx, g01 += uxi * dy, g02 += uxi * dz;
-      g10 += uyi * dx, g11 += uyi * dy, g12 += uyi * dz;
-      g20 += uzi * dx, g21 += uzi * dy, g22 += uzi * dz;
-      const double uxj = ux * voli, uyj = uy * voli, uzj = uz * voli;
-      J.g[0] += uxj * dx, J.g[1] += uxj * dy, J.g[2] += uxj * dz;
-      J.g[3] += uyj * dx, J.g[4] += uyj * dy, J.g[5] += uyj * dz;
-      J.g[6] += uzj * dx, J.g[7] += uzj * dy, J.g[8] += uzj * dz;
-      const double xx = dx * dx, xy = dx * dy, xz = dx * dz, yy = dy * dy, yz = dy * dz, zz = dz * dz;
-      const double vfi = -volj * f, vfj = -voli * f;
-      b00 += vfi * xx, b01 += vfi * xy, b02 += vfi * xz, b11 += vfi * yy, b12 += vfi * yz, b22 += vfi * zz;
-      J.b[0] += vfj * xx, J.b[1] += vfj * xy, J.b[2] += vfj * xz, J.b[3] += vfj * yy, J.b[4] += vfj * yz, J.b[5] += vfj * zz;
-      const double l = r2 * r2 / (r2 + eta2);
-      lap += vfi * l;
-      J.lap += vfj * l;
-      if (tensor) {
-        moments.add(vfi / (r2 + eta2), dx, dy, dz);
-        moments_of[j].add(vfj / (r2 + eta2), dx, dy, dz);
+    double pair_f[NeighbourGrid::buffer_capacity];
+    // A buffer of neighbours at a time: their gradient factors in one vector loop
+    // (sph/pair_scalars.hpp, kernel.grad_factor's bits), then the pairs in their order.
+    grids.fluid.for_each_later_neighbour_batch(s, x, y, z, [&](int nb, const std::uint32_t* bq, const double* bx,
+                                                               const double* by, const double* bz, const double* br2)
+                                                               __attribute__((always_inline)) {
+      gradient_factors(kernel_constants, br2, nb, pair_f);
+      for (int t = 0; t < nb; ++t) {
+        const std::uint32_t j = bq[t];
+        if (sleeper && asleep[j]) continue;
+        const double dx = bx[t], dy = by[t], dz = bz[t], r2 = br2[t];
+        ++count;
+        GradientSums& J = sums[j];
+        J.count += 1.0;
+        const double f = pair_f[t];
+        const double volj = volume[j];
+        // continuity: the same (v_i - v_j) . x_ij from either side
+        const double dot = (vxi - vx_[j]) * dx + (vyi - vy_[j]) * dy + (vzi - vz_[j]) * dz;
+        drho += mass_[j] * f * dot;
+        J.drho += mi * f * dot;
+        if (diffusion) {
+          const double d = density_diffusion_pair(terms, g, rho_[j], rhoi, f, dx, dy, dz);  // -d from j's side
+          const double ddi = d * volj, ddj = -d * voli;
+          drho -= ddi, ddelta -= ddi;
+          J.drho -= ddj, J.ddelta -= ddj;
+        }
+        // velocity gradient: (v_j - v_i) F (x) x_ij for i, (v_i - v_j) F (x) x_ji, the same, for j
+        const double ux = (gvx[j] - gxi) * f, uy = (gvy[j] - gyi) * f, uz = (gvz[j] - gzi) * f;
+        const double uxi = ux * volj, uyi = uy * volj, uzi = uz * volj;
+        g00 += uxi * dx, g01 += uxi * dy, g02 += uxi * dz;
+        g10 += uyi * dx, g11 += uyi * dy, g12 += uyi * dz;
+        g20 += uzi * dx, g21 += uzi * dy, g22 += uzi * dz;
+        const double uxj = ux * voli, uyj = uy * voli, uzj = uz * voli;
+        J.g[0] += uxj * dx, J.g[1] += uxj * dy, J.g[2] += uxj * dz;
+        J.g[3] += uyj * dx, J.g[4] += uyj * dy, J.g[5] += uyj * dz;
+        J.g[6] += uzj * dx, J.g[7] += uzj * dy, J.g[8] += uzj * dz;
+        const double xx = dx * dx, xy = dx * dy, xz = dx * dz, yy = dy * dy, yz = dy * dz, zz = dz * dz;
+        const double vfi = -volj * f, vfj = -voli * f;
+        b00 += vfi * xx, b01 += vfi * xy, b02 += vfi * xz, b11 += vfi * yy, b12 += vfi * yz, b22 += vfi * zz;
+        J.b[0] += vfj * xx, J.b[1] += vfj * xy, J.b[2] += vfj * xz, J.b[3] += vfj * yy, J.b[4] += vfj * yz, J.b[5] += vfj * zz;
+        const double l = r2 * r2 / (r2 + eta2);
+        lap += vfi * l;
+        J.lap += vfj * l;
+        if (tensor) {
+          moments.add(vfi / (r2 + eta2), dx, dy, dz);
+          moments_of[j].add(vfj / (r2 + eta2), dx, dy, dz);
+        }
       }
     }, &fluid_stencil[slab]);
     // Walls: i's share only (none for a sleeper).
