@@ -519,6 +519,50 @@ TEST(NeighbourGrid, LaterNeighboursGiveEachPairOnce) {
   }
 }
 
+// The batch visits (the pair passes' form, sph/pair_scalars.hpp) hand over the neighbours of
+// the one-by-one visits, in their order, bit for bit, in buffers of at most buffer_capacity:
+// all neighbours and the later ones, dense and sparse grids, with more neighbours than a buffer.
+TEST(NeighbourGrid, BatchVisitsGiveTheNeighboursInTheirOrder) {
+  const std::size_t n = 3000;
+  const RandomCloud cloud(9, n);
+  const std::vector<double>&x = cloud.x, &y = cloud.y, &z = cloud.z;
+  using Visit = std::array<double, 5>;
+  std::size_t largest_batch = 0, most = 0;
+  for (auto form : {NeighbourGrid::Form::dense, NeighbourGrid::Form::sparse}) {
+    const NeighbourGrid grid = cloud.grid(form);
+    const auto one = [](std::vector<Visit>& into) {
+      return [&into](std::uint32_t j, double dx, double dy, double dz, double r2) {
+        into.push_back({static_cast<double>(j), dx, dy, dz, r2});
+      };
+    };
+    const auto batches = [&](std::vector<Visit>& into) {
+      return [&into, &largest_batch](int nb, const std::uint32_t* q, const double* dx, const double* dy, const double* dz,
+                                     const double* r2) {
+        EXPECT_LE(nb, NeighbourGrid::buffer_capacity);
+        largest_batch = std::max(largest_batch, static_cast<std::size_t>(nb));
+        for (int t = 0; t < nb; ++t) into.push_back({static_cast<double>(q[t]), dx[t], dy[t], dz[t], r2[t]});
+      };
+    };
+    NeighbourGrid::StencilCache cache;
+    for (std::uint32_t s = 0; s < n; s += 3) {
+      const std::uint32_t i = grid.sorted()[s];
+      std::vector<Visit> a, b, c, d;
+      grid.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(), one(a));
+      grid.for_each_neighbour_batch(x[i], y[i], z[i], x.data(), y.data(), z.data(), batches(b), &cache);
+      ASSERT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(Visit)), 0) << "particle " << i;
+      ASSERT_EQ(a.size(), b.size());
+      grid.for_each_later_neighbour(s, x.data(), y.data(), z.data(), one(c));
+      grid.for_each_later_neighbour_batch(s, x.data(), y.data(), z.data(), batches(d), &cache);
+      ASSERT_EQ(c.size(), d.size());
+      ASSERT_EQ(std::memcmp(c.data(), d.data(), c.size() * sizeof(Visit)), 0) << "particle " << i;
+      most = std::max(most, a.size());
+    }
+  }
+  // the cloud is dense enough somewhere for a visit to span more than one buffer
+  EXPECT_GT(most, static_cast<std::size_t>(NeighbourGrid::buffer_capacity));
+  EXPECT_GT(largest_batch, 0u);
+}
+
 // The schedule's slabs of one phase run at once: no particle may be written (as an owner or as
 // the later neighbour of one) by two slabs of a phase. Every position is an owner once. Boxes
 // whose x ring has 10, 14 and 12 cells: 5 slabs (the last two would meet the first two in

@@ -262,83 +262,89 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
     // Wall pairs: i's share only (walls take no rates; their reactions are wall_reactions'). A
     // sleeper takes none: its rates are set to zero.
     if (wall_grid && !sleeper && !wall_grid->surely_empty_near(x[i], y[i], z[i])) {
-      wall_grid->for_each_neighbour(x[i], y[i], z[i], x + nf, y + nf, z + nf,
-                                    [&](std::uint32_t jw, double dx, double dy, double dz, double r2)
-                                        __attribute__((always_inline)) {
-        const long j = nf + static_cast<long>(jw);
-        const double f = kernel.grad_factor(std::sqrt(r2));
-        const double rhoj = rho_[j], mj = mass_[j];
-        if (fused) {
-          ++count;
-          drho += continuity_pair(mj, f, vxi - P.wx[j], vyi - P.wy[j], vzi - P.wz[j], dx, dy, dz);
-        }
-        const double vx = vxi - vx_[j], vy = vyi - vy_[j], vz = vzi - vz_[j];
-        const double vdotr = vx * dx + vy * dy + vz * dz;
-        double pij = pi_term + prho2[j];
-        double av = 0.0;
-        if (alpha > 0.0) {
-          av = -alpha * ci * h * std::min(vdotr, 0.0) / ((r2 + eta2) * (0.5 * (rhoi + rhoj)));  // a wall takes i's c
-          pij += av;
-        }
-        const double gscale = fused ? 1.0 : gi;  // a wall takes i's correction
-        const double pf = -mj * pij * f * gscale;
-        axi += pf * dx;
-        ayi += pf * dy;
-        azi += pf * dz;
-        if (stress) {
-          // the wall's deviator is the soil's nearby (granular_flow.cpp); no artificial stress of its own
-          const bool art_pair = artificial && tension[i];
-          const double fn = art_pair ? std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n) : 0.0;
-          double tr[3];
-          soil_pair_traction(sterm + 6 * i, sterm + 6 * j, art_pair ? art + 6 * i : nullptr, nullptr, fn, dx, dy, dz, tr);
-          const double c = mj * f * gscale;
-          axi += tr[0] * c;
-          ayi += tr[1] * c;
-          azi += tr[2] * c;
-          if (friction) {
-            const double mu = wall_mu[jw];
-            if (mu >= 0.0) {
-              const double px = pf * dx + tr[0] * c, py = pf * dy + tr[1] * c, pz = pf * dz + tr[2] * c;
-              fwx += px, fwy += py, fwz += pz;
-              mfx += mu * px, mfy += mu * py, mfz += mu * pz;
-              const double wgt = -f;  // |grad W| / r
-              nx += wgt * dx, ny += wgt * dy, nz += wgt * dz;
-              nw += wgt, wvx += wgt * P.wx[j], wvy += wgt * P.wy[j], wvz += wgt * P.wz[j];
+      // a buffer at a time, the gradient factors in one vector loop, as for the fluid pairs
+      wall_grid->for_each_neighbour_batch(x[i], y[i], z[i], x + nf, y + nf, z + nf,
+                                          [&](int nb, const std::uint32_t* bq, const double* bx, const double* by,
+                                              const double* bz, const double* br2) __attribute__((always_inline)) {
+        gradient_factors(kernel_constants, br2, nb, pair_f);
+        for (int t = 0; t < nb; ++t) {
+          const std::uint32_t jw = bq[t];
+          const double dx = bx[t], dy = by[t], dz = bz[t], r2 = br2[t];
+          const long j = nf + static_cast<long>(jw);
+          const double f = pair_f[t];
+          const double rhoj = rho_[j], mj = mass_[j];
+          if (fused) {
+            ++count;
+            drho += continuity_pair(mj, f, vxi - P.wx[j], vyi - P.wy[j], vzi - P.wz[j], dx, dy, dz);
+          }
+          const double vx = vxi - vx_[j], vy = vyi - vy_[j], vz = vzi - vz_[j];
+          const double vdotr = vx * dx + vy * dy + vz * dz;
+          double pij = pi_term + prho2[j];
+          double av = 0.0;
+          if (alpha > 0.0) {
+            av = -alpha * ci * h * std::min(vdotr, 0.0) / ((r2 + eta2) * (0.5 * (rhoi + rhoj)));  // a wall takes i's c
+            pij += av;
+          }
+          const double gscale = fused ? 1.0 : gi;  // a wall takes i's correction
+          const double pf = -mj * pij * f * gscale;
+          axi += pf * dx;
+          ayi += pf * dy;
+          azi += pf * dz;
+          if (stress) {
+            // the wall's deviator is the soil's nearby (granular_flow.cpp); no artificial stress of its own
+            const bool art_pair = artificial && tension[i];
+            const double fn = art_pair ? std::pow(kernel.w(std::sqrt(r2)) * inv_wdp, art_n) : 0.0;
+            double tr[3];
+            soil_pair_traction(sterm + 6 * i, sterm + 6 * j, art_pair ? art + 6 * i : nullptr, nullptr, fn, dx, dy, dz, tr);
+            const double c = mj * f * gscale;
+            axi += tr[0] * c;
+            ayi += tr[1] * c;
+            azi += tr[2] * c;
+            if (friction) {
+              const double mu = wall_mu[jw];
+              if (mu >= 0.0) {
+                const double px = pf * dx + tr[0] * c, py = pf * dy + tr[1] * c, pz = pf * dz + tr[2] * c;
+                fwx += px, fwy += py, fwz += pz;
+                mfx += mu * px, mfy += mu * py, mfz += mu * pz;
+                const double wgt = -f;  // |grad W| / r
+                nx += wgt * dx, ny += wgt * dy, nz += wgt * dz;
+                nw += wgt, wvx += wgt * P.wx[j], wvy += wgt * P.wy[j], wvz += wgt * P.wz[j];
+              }
             }
           }
-        }
-        // A wall carried by a structure hands the pair's reaction to it: the power that reaches
-        // the structure, -(its force on i).w_j, is in the structure's energy, so the flow's side
-        // of the budget takes the pair's terms on the velocity relative to the wall, v_i - w_j.
-        const bool carried = budget && P.id[j] >= carried_begin_ && P.id[j] < carried_end_;
-        const double rvx = carried ? vxi - P.wx[j] : vxi, rvy = carried ? vyi - P.wy[j] : vyi,
-                     rvz = carried ? vzi - P.wz[j] : vzi;
-        if (budget) {
-          // v_i . (this pair's terms); the wall pair's pressure work with its continuity share:
-          // -m_j F g (p_w/rho_w^2 v_i.x_ij + p_i/rho_i^2 w_j.x_ij) (walls are not in the energy),
-          // or for a carried wall -m_j F g p_w/rho_w^2 (v_i - w_j).x_ij.
-          av_power += -mj * av * f * gscale * (rvx * dx + rvy * dy + rvz * dz);
-          if (carried)
-            wall_power += -mj * f * gscale * prho2[j] * (rvx * dx + rvy * dy + rvz * dz);
-          else
-            wall_power += -mj * f * gscale *
-                          (prho2[j] * (vxi * dx + vyi * dy + vzi * dz) + pi_term * (P.wx[j] * dx + P.wy[j] * dy + P.wz[j] * dz));
-        }
-        if (viscous) {
-          const double weight = tensor ? quadratic_form(lap_tensor + 6 * i, dx, dy, dz) : li * r2;
-          const double mu2 = mu_[i] + mu_[i];  // a wall takes i's viscosity
-          const double vf = weight * mj * mu2 * f / (rhoi * rhoj * (r2 + eta2));
-          if (implicit) {
-            visc_col[slot] = static_cast<std::uint32_t>(j), visc_coef[slot] = -vf;
-            ++slot;
-          } else {
-            axi += vf * vx;
-            ayi += vf * vy;
-            azi += vf * vz;
-            if (budget) visc_power += vf * (rvx * vx + rvy * vy + rvz * vz);
+          // A wall carried by a structure hands the pair's reaction to it: the power that reaches
+          // the structure, -(its force on i).w_j, is in the structure's energy, so the flow's side
+          // of the budget takes the pair's terms on the velocity relative to the wall, v_i - w_j.
+          const bool carried = budget && P.id[j] >= carried_begin_ && P.id[j] < carried_end_;
+          const double rvx = carried ? vxi - P.wx[j] : vxi, rvy = carried ? vyi - P.wy[j] : vyi,
+                       rvz = carried ? vzi - P.wz[j] : vzi;
+          if (budget) {
+            // v_i . (this pair's terms); the wall pair's pressure work with its continuity share:
+            // -m_j F g (p_w/rho_w^2 v_i.x_ij + p_i/rho_i^2 w_j.x_ij) (walls are not in the energy),
+            // or for a carried wall -m_j F g p_w/rho_w^2 (v_i - w_j).x_ij.
+            av_power += -mj * av * f * gscale * (rvx * dx + rvy * dy + rvz * dz);
+            if (carried)
+              wall_power += -mj * f * gscale * prho2[j] * (rvx * dx + rvy * dy + rvz * dz);
+            else
+              wall_power += -mj * f * gscale *
+                            (prho2[j] * (vxi * dx + vyi * dy + vzi * dz) + pi_term * (P.wx[j] * dx + P.wy[j] * dy + P.wz[j] * dz));
           }
+          if (viscous) {
+            const double weight = tensor ? quadratic_form(lap_tensor + 6 * i, dx, dy, dz) : li * r2;
+            const double mu2 = mu_[i] + mu_[i];  // a wall takes i's viscosity
+            const double vf = weight * mj * mu2 * f / (rhoi * rhoj * (r2 + eta2));
+            if (implicit) {
+              visc_col[slot] = static_cast<std::uint32_t>(j), visc_coef[slot] = -vf;
+              ++slot;
+            } else {
+              axi += vf * vx;
+              ayi += vf * vy;
+              azi += vf * vz;
+              if (budget) visc_power += vf * (rvx * vx + rvy * vy + rvz * vz);
+            }
+          }
+          if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
         }
-        if (energy) dei += 0.5 * mj * pij * vdotr * f * gscale;
       }, &wall_stencil[slab]);
     }
     if (friction) {

@@ -119,6 +119,14 @@ class NeighbourGrid {
     visit(px, py, pz, x, y, z, 0, f, cache);
   }
 
+  // The same neighbours in the same order, a buffer at a time (see
+  // for_each_later_neighbour_batch below).
+  template <class G>
+  void for_each_neighbour_batch(double px, double py, double pz, const double* x, const double* y, const double* z,
+                                G&& g, StencilCache* cache = nullptr) const {
+    visit_batches(px, py, pz, x, y, z, 0, g, cache);
+  }
+
   // The same for the particle at sorted position s (sorted()[s]) and only the neighbours after
   // it in the sorted order: over every s, each pair within the support once (the pair {i, j}
   // is found from the one of them that sorts first). Order and separations as above.
