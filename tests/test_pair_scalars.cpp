@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <type_traits>
 #include <vector>
 
 #include "core/random.hpp"
@@ -68,7 +67,7 @@ void check_kernel(const char* name) {
   const double vxi = 0.0, vyi = 0.0, vzi = 0.0, rhoi = 1003.0, ci = 34.3, alpha = 0.1, eta2 = 0.01 * h * h;
   const PairScalarsInput input{b.in.data(), b.q.data(), b.dx.data(), b.dy.data(), b.dz.data(), b.r2.data(),
                                vxi, vyi, vzi, rhoi, ci,
-                               GradFactorConstants{std::is_same_v<K, WendlandC2Kernel>, kernel.inv_h, kernel.sigma},
+                               grad_factor_constants(kernel),
                                alpha, h, eta2};
   std::vector<double> f(n), vdotr(n), av(n);
   const auto check = [&](const char* form) {
@@ -119,7 +118,7 @@ TEST(PairScalars, NoArtificialViscosityWritesNoTerm) {
   const int n = static_cast<int>(b.q.size());
   const CubicSplineKernel kernel(h);
   const PairScalarsInput input{b.in.data(), b.q.data(), b.dx.data(), b.dy.data(), b.dz.data(), b.r2.data(),
-                               0.0, 0.0, 0.0, 1000.0, 30.0, GradFactorConstants{false, kernel.inv_h, kernel.sigma},
+                               0.0, 0.0, 0.0, 1000.0, 30.0, grad_factor_constants(kernel),
                                0.0, h, 0.01 * h * h};
   std::vector<double> f(n), v(n), av(n, 5.0);
   pair_scalars(input, n, {f.data(), v.data(), av.data()});

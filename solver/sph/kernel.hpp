@@ -7,6 +7,8 @@
 #include <numbers>
 #include <string>
 
+#include "sph/kernel_formulas.hpp"
+
 namespace sphfdem {
 
 enum class KernelType { cubic_spline, wendland_c2 };
@@ -24,17 +26,9 @@ struct CubicSplineKernel {
     }
     return 0.0;
   }
-  // Both branches are evaluated and one is selected: in a pair loop q < 1 holds for one
-  // neighbour in eight, at random, and a branch on it mispredicts. (At q = 0 the outer branch
-  // divides by zero; its value is not selected.)
-  double grad_factor(double r) const {
-    const double q = r * inv_h;
-    const double s = sigma * inv_h * inv_h;
-    const double t = 2.0 - q;
-    const double inner = s * (-3.0 + 2.25 * q);
-    const double outer = -0.75 * s * t * t / q;
-    return q < 1.0 ? inner : (q < 2.0 ? outer : 0.0);
-  }
+  // sph/kernel_formulas.hpp (its two branches evaluated and one selected), with s = sigma / h^2
+  double grad_scale() const { return sigma * inv_h * inv_h; }
+  double grad_factor(double r) const { return kernel_formula::cubic_spline_grad_factor(r * inv_h, grad_scale()); }
 };
 
 struct WendlandC2Kernel {
@@ -49,12 +43,9 @@ struct WendlandC2Kernel {
     const double t2 = t * t;
     return sigma * t2 * t2 * (2.0 * q + 1.0);
   }
-  double grad_factor(double r) const {
-    const double q = r * inv_h;
-    if (q >= 2.0) return 0.0;
-    const double t = 1.0 - 0.5 * q;
-    return -5.0 * sigma * inv_h * inv_h * t * t * t;
-  }
+  // sph/kernel_formulas.hpp, with c = -5 sigma / h^2
+  double grad_scale() const { return -5.0 * sigma * inv_h * inv_h; }
+  double grad_factor(double r) const { return kernel_formula::wendland_c2_grad_factor(r * inv_h, grad_scale()); }
 };
 
 }  // namespace sphfdem

@@ -1,5 +1,7 @@
 #include "sph/pair_scalars.hpp"
 
+#include "sph/kernel_formulas.hpp"
+
 #include "sph/candidate_filter.hpp"
 
 namespace sphfdem {

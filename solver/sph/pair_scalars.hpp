@@ -15,7 +15,8 @@
 //
 // The same bits either way: the loop (pair_scalars_loop.inc) is one text compiled twice, for
 // plain x86-64 and for AVX512F/AVX512VL, both without contraction into fused multiply-adds, and
-// it evaluates each expression with kernel.hpp's and the pass's operations in their order (IEEE
+// it evaluates the kernels' own formulas (sph/kernel_formulas.hpp, which kernel.hpp calls too)
+// and the pass's expressions with their operations in their order (IEEE
 // square root, division and selects are exact in either width). tests/test_pair_scalars.cpp
 // compares both forms with kernel.hpp and the pass's old expressions bit for bit, and every
 // state hash and regression series stayed as it was.
@@ -26,23 +27,23 @@
 
 namespace sphfdem {
 
-// The kernel's gradient factor as constants (the loop's files include no kernel.hpp: see
-// pair_scalars_avx512.cpp).
+// The kernel's gradient factor as constants (the loop's files include no kernel.hpp, whose
+// inline members have external linkage: see pair_scalars_avx512.cpp).
 struct GradFactorConstants {
   bool wendland = false;  // false: the cubic spline
   double inv_h = 0.0;     // 1 / h [1/m]
-  double sigma = 0.0;     // the kernel's normalisation [1/m^3]
+  double scale = 0.0;     // the kernel's grad_scale(): s or c of sph/kernel_formulas.hpp [1/m^5]
 };
 
 struct CubicSplineKernel;
 struct WendlandC2Kernel;
 
-// A kernel's constants (sph/kernel.hpp: the loop writes these two kernels' factors out).
+// A kernel's constants (sph/kernel.hpp: the loop calls these two kernels' formulas).
 template <class K>
 GradFactorConstants grad_factor_constants(const K& kernel) {
   static_assert(std::is_same_v<K, CubicSplineKernel> || std::is_same_v<K, WendlandC2Kernel>,
-                "sph/pair_scalars_loop.inc writes out the cubic spline's and Wendland C2's gradient factors only");
-  return {std::is_same_v<K, WendlandC2Kernel>, kernel.inv_h, kernel.sigma};
+                "sph/pair_scalars_loop.inc calls the cubic spline's and Wendland C2's gradient factors only");
+  return {std::is_same_v<K, WendlandC2Kernel>, kernel.inv_h, kernel.grad_scale()};
 }
 
 // One batch: particle i's fields and its neighbours j = q[t] (rows of `in`, the pass's packed

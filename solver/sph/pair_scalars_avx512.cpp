@@ -1,9 +1,12 @@
 // The vector form of sph/pair_scalars.hpp. This file alone with the candidate filter's is
 // compiled for AVX512F/AVX512VL, without contraction and without errno from the square root
-// (solver/CMakeLists.txt). Its loop has internal linkage and it instantiates nothing from a
-// shared header, so that no AVX-512 copy of an inline function can be picked by the linker for
-// code that runs on a CPU without it.
+// (solver/CMakeLists.txt). Its loop and the kernel formulas it calls (sph/kernel_formulas.hpp)
+// have internal linkage, and it instantiates nothing with external linkage from a shared header,
+// so that no AVX-512 copy of an inline function can be picked by the linker for code that runs
+// on a CPU without it.
 #include "sph/pair_scalars.hpp"
+
+#include "sph/kernel_formulas.hpp"
 
 namespace sphfdem {
 

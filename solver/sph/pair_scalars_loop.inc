@@ -1,30 +1,19 @@
 // The loop of sph/pair_scalars.hpp, one text for its two compilations (pair_scalars.cpp for plain
 // x86-64, pair_scalars_avx512.cpp for AVX-512). Included inside an unnamed namespace: nothing
-// here has external linkage, and nothing from a shared header is instantiated (the minimum is
-// written out as std::min(v, 0.0) evaluates it, (0.0 < v) ? 0.0 : v, so that -0.0 stays -0.0).
-// Every expression is kernel.hpp's and momentum.cpp's, with their operations in their order.
+// here has external linkage, and nothing with external linkage from a shared header is
+// instantiated: the gradient factors are sph/kernel_formulas.hpp's (internal linkage, the
+// kernels' own text), and the minimum is written out as std::min(v, 0.0) evaluates it,
+// (0.0 < v) ? 0.0 : v, so that -0.0 stays -0.0. Every expression is kernel.hpp's and the
+// momentum pass's, with their operations in their order.
 void gradient_factors_loop(const GradFactorConstants& k, const double* __restrict r2_, int count, double* __restrict f_) {
-  const double inv_h = k.inv_h, sigma = k.sigma;
+  // kernel.hpp's grad_factor(r) of r = sqrt(r^2)
+  const double inv_h = k.inv_h, scale = k.scale;
   if (k.wendland) {
-    // WendlandC2Kernel::grad_factor: q >= 2 gives 0, else -5 sigma inv_h inv_h t t t
-    const double c = -5.0 * sigma * inv_h * inv_h;
 #pragma GCC ivdep
-    for (int t = 0; t < count; ++t) {
-      const double q = __builtin_sqrt(r2_[t]) * inv_h;
-      const double u = 1.0 - 0.5 * q;
-      f_[t] = q >= 2.0 ? 0.0 : c * u * u * u;
-    }
+    for (int t = 0; t < count; ++t) f_[t] = kernel_formula::wendland_c2_grad_factor(__builtin_sqrt(r2_[t]) * inv_h, scale);
   } else {
-    // CubicSplineKernel::grad_factor, its two branches evaluated and one selected
-    const double s = sigma * inv_h * inv_h;
 #pragma GCC ivdep
-    for (int t = 0; t < count; ++t) {
-      const double q = __builtin_sqrt(r2_[t]) * inv_h;
-      const double u = 2.0 - q;
-      const double inner = s * (-3.0 + 2.25 * q);
-      const double outer = -0.75 * s * u * u / q;
-      f_[t] = q < 1.0 ? inner : (q < 2.0 ? outer : 0.0);
-    }
+    for (int t = 0; t < count; ++t) f_[t] = kernel_formula::cubic_spline_grad_factor(__builtin_sqrt(r2_[t]) * inv_h, scale);
   }
 }
 
