@@ -104,8 +104,13 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
   // where eta0 < k. Bounded by the secant alone, the paper-shape channel ran at 1.8 times its
   // stable viscous step and settled 1.3 % slow at 20 rows (0.74 % at a step 3 times smaller, as
   // the harmonic mean's 0.69 %).
-  std::array<long long, PairSchedule::max_slabs> slab_pairs{};
-  std::array<double, PairSchedule::max_slabs> slab_mu{};
+  // A cache line each: the slabs running at once on other threads update theirs for every
+  // particle, and packed side by side the lines went back and forth between the cores.
+  struct alignas(64) SlabTally {
+    long long pairs = 0;
+    double mu = 0.0;
+  };
+  std::array<SlabTally, PairSchedule::max_slabs> slab_tally{};
   // The stencils of the last cell each slab visited, in the fluid's grid and the walls'.
   std::array<NeighbourGrid::StencilCache, PairSchedule::max_slabs> fluid_stencil, wall_stencil;
   grids.schedule.run([&](std::uint32_t s, int slab) {
@@ -368,8 +373,8 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
       power_wall_[i] += mi * wall_power;
       if (fused) power_delta_[i] += mi * pi_term * ddelta;
     }
-    slab_pairs[slab] += count;
-    slab_mu[slab] = std::max(slab_mu[slab], mu_max);
+    slab_tally[slab].pairs += count;
+    slab_tally[slab].mu = std::max(slab_tally[slab].mu, mu_max);
   });
   const double zeta = terms.damping;
 #pragma omp parallel for schedule(static)
@@ -383,8 +388,8 @@ MomentumResult momentum_pass(ParticleArrays& P, const PairGrids& grids, const K&
   }
   MomentumResult r;
   for (std::size_t k = 0; k < grids.schedule.slabs(); ++k) {
-    r.pairs += slab_pairs[k];
-    r.pair_mu_max = std::max(r.pair_mu_max, slab_mu[k]);
+    r.pairs += slab_tally[k].pairs;
+    r.pair_mu_max = std::max(r.pair_mu_max, slab_tally[k].mu);
   }
   return r;
 }

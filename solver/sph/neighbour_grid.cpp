@@ -17,6 +17,10 @@ namespace {
 constexpr std::size_t dense_cells = std::size_t{1} << 23;
 constexpr std::size_t max_cells = std::size_t{1} << 42;
 constexpr int radix_bits = 11, radix_passes = 4;  // 44 bits
+// A build's element-wise loops (each particle's cell, each cell's occupancy, the sorted copies)
+// run in parallel from this many elements: the serial build was 7 % of a 2-thread step at 128k
+// fluid particles. Below, a parallel region's start costs more than it saves.
+constexpr long parallel_from = 8192;
 }  // namespace
 
 NeighbourGrid::NeighbourGrid(const Real3& min, const Real3& max, const Bool3& periodic, double support,
@@ -51,9 +55,10 @@ void NeighbourGrid::copy_sorted_positions(const double* x, const double* y, cons
   const bool copy = vector_;
   built_[0] = copy ? x : nullptr, built_[1] = copy ? y : nullptr, built_[2] = copy ? z : nullptr;
   if (!copy) return;
-  const std::size_t n = sorted_.size();
-  xs_.resize(n), ys_.resize(n), zs_.resize(n);
-  for (std::size_t s = 0; s < n; ++s) {
+  const long n = static_cast<long>(sorted_.size());
+  xs_.resize(sorted_.size()), ys_.resize(sorted_.size()), zs_.resize(sorted_.size());
+#pragma omp parallel for schedule(static) if (n > parallel_from)
+  for (long s = 0; s < n; ++s) {
     const std::uint32_t p = sorted_[s];
     xs_[s] = x[p], ys_[s] = y[p], zs_[s] = z[p];
   }
@@ -64,12 +69,14 @@ void NeighbourGrid::build(const double* x, const double* y, const double* z, std
   cell_of_.resize(n);
   sorted_.resize(n);
   std::fill(cell_start_.begin(), cell_start_.end(), 0u);
-  for (std::size_t p = 0; p < n; ++p) {
-    const std::size_t c = (static_cast<std::size_t>(cell_coord(z[p], 2)) * n_[1] + cell_coord(y[p], 1)) * n_[0] +
-                          cell_coord(x[p], 0);
-    cell_of_[p] = static_cast<std::uint32_t>(c);
-    ++cell_start_[c + 1];
-  }
+  // The cells in parallel (each particle's own); the counts and the sort stay serial, in index
+  // order, so that a cell's particles keep their order.
+  const long nl = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (nl > parallel_from)
+  for (long p = 0; p < nl; ++p)
+    cell_of_[p] = static_cast<std::uint32_t>(
+        (static_cast<std::size_t>(cell_coord(z[p], 2)) * n_[1] + cell_coord(y[p], 1)) * n_[0] + cell_coord(x[p], 0));
+  for (std::size_t p = 0; p < n; ++p) ++cell_start_[cell_of_[p] + 1];
   for (std::size_t c = 1; c < cell_start_.size(); ++c) cell_start_[c] += cell_start_[c - 1];
   fill_.assign(cell_start_.begin(), cell_start_.end() - 1);
   for (std::size_t p = 0; p < n; ++p) sorted_[fill_[cell_of_[p]]++] = static_cast<std::uint32_t>(p);
@@ -89,7 +96,9 @@ void NeighbourGrid::mark_first(std::size_t n_marked) {
 void NeighbourGrid::build_sparse(const double* x, const double* y, const double* z, std::size_t n,
                                 std::size_t n_marked) {
   key_.resize(n);
-  for (std::size_t p = 0; p < n; ++p)
+  const long nl = static_cast<long>(n);
+#pragma omp parallel for schedule(static) if (nl > parallel_from)
+  for (long p = 0; p < nl; ++p)
     key_[p] = (static_cast<std::uint64_t>(cell_coord(z[p], 2)) * n_[1] + cell_coord(y[p], 1)) * n_[0] +
               cell_coord(x[p], 0);
   // LSD radix sort of the indices by key: stable, so a cell's particles stay in index order,
@@ -146,7 +155,9 @@ void NeighbourGrid::build_near(std::size_t n) {
   }
   near_.resize(total);
   near_scratch_.resize(total);
-  for (std::size_t c = 0; c < total; ++c) near_scratch_[c] = cell_start_[c + 1] != cell_start_[c] ? 1 : 0;
+  const long cells = static_cast<long>(total);
+#pragma omp parallel for schedule(static) if (cells > parallel_from)
+  for (long c = 0; c < cells; ++c) near_scratch_[c] = cell_start_[c + 1] != cell_start_[c] ? 1 : 0;
   // Dilate by the stencil's reach along x, then y, then z (a cell is near when any cell of its
   // 5 x 5 x 5 stencil is occupied; periodic axes wrap, closed sides cut, as the stencil does).
   // Along an axis, a run of cells `len` long with stride `st` between neighbours, and `inner`
@@ -155,23 +166,53 @@ void NeighbourGrid::build_near(std::size_t n) {
                     nz = static_cast<std::size_t>(n_[2]);
   std::uint8_t* from = near_scratch_.data();
   std::uint8_t* to = near_.data();
+  // Each output run of `inner` cells is written from the input alone: the runs of a pass go in
+  // parallel, over the outer index where there is more than one, else over the runs along the axis.
   const auto dilate = [&](int axis, std::size_t outer, std::size_t len, std::size_t inner) {
-    for (std::size_t o = 0; o < outer; ++o) {
-      const std::uint8_t* src = from + o * len * inner;
-      std::uint8_t* dst = to + o * len * inner;
-      for (std::size_t i = 0; i < len; ++i) {
-        std::uint8_t* out = dst + i * inner;
-        std::fill(out, out + inner, std::uint8_t{0});
+    // By value: the byte stores may alias anything reached through a reference, and the
+    // compiler then reloads every such value at every byte (no vector loop).
+    const bool wraps = periodic_[axis];
+    const std::uint8_t* const source = from;
+    std::uint8_t* const target = to;
+    const auto dilate_run = [source, target, wraps, len, inner](std::size_t o, std::size_t i) {
+      const std::uint8_t* src = source + o * len * inner;
+      std::uint8_t* out = target + (o * len + i) * inner;
+      if (inner == 1) {
+        // Along x, cell by cell: the general loop's set-up per byte made this pass five times
+        // slower than the OR of five bytes it is.
+        std::uint8_t v = 0;
         for (int d = -reach; d <= reach; ++d) {
           long k = static_cast<long>(i) + d;
           if (k < 0 || k >= static_cast<long>(len)) {
-            if (!periodic_[axis]) continue;
+            if (!wraps) continue;
             k = k < 0 ? k + static_cast<long>(len) : k - static_cast<long>(len);
           }
-          const std::uint8_t* in = src + static_cast<std::size_t>(k) * inner;
-          for (std::size_t t = 0; t < inner; ++t) out[t] |= in[t];
+          v |= src[k];
         }
+        *out = v;
+        return;
       }
+      std::fill(out, out + inner, std::uint8_t{0});
+      for (int d = -reach; d <= reach; ++d) {
+        long k = static_cast<long>(i) + d;
+        if (k < 0 || k >= static_cast<long>(len)) {
+          if (!wraps) continue;
+          k = k < 0 ? k + static_cast<long>(len) : k - static_cast<long>(len);
+        }
+        const std::uint8_t* in = src + static_cast<std::size_t>(k) * inner;
+        const std::size_t count = inner;
+        for (std::size_t t = 0; t < count; ++t) out[t] |= in[t];
+      }
+    };
+    if (outer > 1) {
+      const long no = static_cast<long>(outer);
+#pragma omp parallel for schedule(static) if (static_cast<long>(total) > parallel_from)
+      for (long o = 0; o < no; ++o)
+        for (std::size_t i = 0; i < len; ++i) dilate_run(static_cast<std::size_t>(o), i);
+    } else {
+      const long nl = static_cast<long>(len);
+#pragma omp parallel for schedule(static) if (static_cast<long>(total) > parallel_from)
+      for (long i = 0; i < nl; ++i) dilate_run(0, static_cast<std::size_t>(i));
     }
     std::swap(from, to);
   };

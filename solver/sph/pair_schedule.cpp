@@ -7,10 +7,18 @@ namespace sphfdem {
 
 void PairSchedule::build(const NeighbourGrid& grid, std::size_t n) {
   const std::vector<std::uint32_t>& sorted = grid.sorted();
-  std::array<int, 3> lo{INT_MAX, INT_MAX, INT_MAX}, hi{INT_MIN, INT_MIN, INT_MIN};
-  for (std::size_t s = 0; s < n; ++s) {
+  // Each position's cell (its three coordinates, kept for the slabs below) and their extent, in
+  // parallel: a serial build was 1.5 % of a 2-thread step at 128k fluid particles.
+  int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
+  cells_.resize(3 * n);
+  const long nl = static_cast<long>(n);
+#pragma omp parallel for schedule(static) reduction(min : lo[:3]) reduction(max : hi[:3]) if (nl > 8192)
+  for (long s = 0; s < nl; ++s) {
     const auto c = grid.cell_of(sorted[s]);
-    for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+    for (int a = 0; a < 3; ++a) {
+      cells_[3 * s + a] = c[a];
+      lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
+    }
   }
   // The axis the particles span most cells along (the first of equals).
   axis_ = 0;
@@ -28,7 +36,7 @@ void PairSchedule::build(const NeighbourGrid& grid, std::size_t n) {
   coord_.resize(n);
   slab_start_.assign(static_cast<std::size_t>(slabs) + 1, 0);
   for (std::size_t s = 0; s < n; ++s) {
-    const int slab = std::min(slabs - 1, (grid.cell_of(sorted[s])[axis_] - first) / width);
+    const int slab = std::min(slabs - 1, (cells_[3 * s + static_cast<std::size_t>(axis_)] - first) / width);
     coord_[s] = slab;
     ++slab_start_[static_cast<std::size_t>(slab) + 1];
   }

@@ -94,7 +94,8 @@ class PairSchedule {
   std::vector<std::uint32_t> order_;       // sorted positions, slab by slab
   std::vector<std::uint32_t> slab_start_;  // slab s is order_[slab_start_[s], slab_start_[s + 1])
   std::vector<std::vector<int>> phases_;   // the slabs run together, one phase after the other
-  std::vector<int> coord_;                 // scratch: each position's cell along the axis
+  std::vector<int> coord_;                 // scratch: each position's slab
+  std::vector<int> cells_;                 // scratch: each position's cell, three coordinates
 };
 
 // The grids of a pair-once pass: each fluid pair is visited once, from the particle that sorts
