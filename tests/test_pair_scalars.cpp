@@ -1,12 +1,14 @@
 // sph/pair_scalars.hpp: both forms of the batch loop (plain and AVX-512) give the pair body's
 // own expressions bit for bit: kernel.hpp's gradient factor of sqrt(r^2), v_ij . x_ij and
-// Monaghan's term as momentum.cpp wrote it, over random pairs and the edges where the
-// expressions switch (q = 0, 1 and 2, approaching and receding pairs, v . x = -0 and +0).
+// Monaghan's term as momentum.cpp wrote it, and the kernels' values as kernel.hpp wrote them,
+// over random pairs and the edges where the expressions switch (q = 0, 1 and 2, approaching and
+// receding pairs, v . x = -0 and +0).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <numbers>
 #include <vector>
 
 #include "core/random.hpp"
@@ -124,6 +126,70 @@ TEST(PairScalars, NoArtificialViscosityWritesNoTerm) {
   pair_scalars(input, n, {f.data(), v.data(), av.data()});
   for (int t = 0; t < n; ++t) EXPECT_EQ(av[t], 5.0);
 }
+
+// The kernels' values W(r) as kernel.hpp wrote them before they moved into
+// sph/kernel_formulas.hpp (branches, no select): the reference for the batch loop and for w().
+double old_cubic_spline_w(double h, double r) {
+  const double inv_h = 1.0 / h, sigma = 1.0 / (std::numbers::pi * h * h * h);
+  const double q = r * inv_h;
+  if (q < 1.0) return sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
+  if (q < 2.0) {
+    const double t = 2.0 - q;
+    return sigma * 0.25 * t * t * t;
+  }
+  return 0.0;
+}
+
+double old_wendland_w(double h, double r) {
+  const double inv_h = 1.0 / h, sigma = 21.0 / (16.0 * std::numbers::pi * h * h * h);
+  const double q = r * inv_h;
+  if (q >= 2.0) return 0.0;
+  const double t = 1.0 - 0.5 * q;
+  const double t2 = t * t;
+  return sigma * t2 * t2 * (2.0 * q + 1.0);
+}
+
+// kernel_values (the walls' extrapolation's batch) and kernel.w give the old expressions' bits,
+// plain and AVX-512, over random r in and beyond the support and on the switching points.
+template <class K, class Old>
+void check_values(const char* name, Old old) {
+  const double h = 0.0147;
+  const K kernel(h);
+  Random rng(5);
+  std::vector<double> r2;
+  for (int t = 0; t < 500; ++t) r2.push_back(std::pow(rng.uniform(0.0, 2.2 * h), 2));
+  for (const double r : {0.0, h, std::nextafter(h, 0.0), std::nextafter(2.0 * h, 0.0), 2.0 * h, 3.0 * h}) r2.push_back(r * r);
+  const int n = static_cast<int>(r2.size());
+  std::vector<double> want(n);
+  for (int t = 0; t < n; ++t) {
+    want[t] = old(h, std::sqrt(r2[t]));
+    EXPECT_TRUE(same_bits(kernel.w(std::sqrt(r2[t])), want[t])) << name << ": w() at r^2 = " << r2[t];
+  }
+  const auto check = [&](const char* form, const std::vector<double>& w) {
+    for (int t = 0; t < n; ++t)
+      EXPECT_TRUE(same_bits(w[t], want[t])) << name << ", " << form << ": W at r^2 = " << r2[t] << ": " << w[t] << " against " << want[t];
+  };
+  std::vector<double> w(n + 1, 7.0);
+  kernel_values_plain(kernel_value_constants(kernel), r2.data(), n, w.data());
+  check("plain", w);
+  EXPECT_EQ(w[n], 7.0);
+  if (candidate_filter_vector_available()) {
+    std::fill(w.begin(), w.end(), 7.0);
+    kernel_values_vector(kernel_value_constants(kernel), r2.data(), n, w.data());
+    check("AVX-512", w);
+    EXPECT_EQ(w[n], 7.0) << "wrote past the batch";
+  }
+  // every batch length up to 40 (the vector loop's tails), through the dispatch
+  for (int count = 0; count <= 40; ++count) {
+    std::vector<double> v(count + 1, 7.0);
+    kernel_values(kernel_value_constants(kernel), r2.data(), count, v.data());
+    for (int t = 0; t < count; ++t) EXPECT_TRUE(same_bits(v[t], want[t]));
+    EXPECT_EQ(v[count], 7.0) << "wrote past the batch of " << count;
+  }
+}
+
+TEST(PairScalars, CubicSplineValuesGiveTheKernelsBits) { check_values<CubicSplineKernel>("cubic spline", old_cubic_spline_w); }
+TEST(PairScalars, WendlandValuesGiveTheKernelsBits) { check_values<WendlandC2Kernel>("Wendland C2", old_wendland_w); }
 
 }  // namespace
 }  // namespace sphfdem

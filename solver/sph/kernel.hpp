@@ -17,15 +17,8 @@ struct CubicSplineKernel {
   double h, inv_h, sigma;
   explicit CubicSplineKernel(double h_) : h(h_), inv_h(1.0 / h_), sigma(1.0 / (std::numbers::pi * h_ * h_ * h_)) {}
   double support() const { return 2.0 * h; }
-  double w(double r) const {
-    const double q = r * inv_h;
-    if (q < 1.0) return sigma * (1.0 - 1.5 * q * q + 0.75 * q * q * q);
-    if (q < 2.0) {
-      const double t = 2.0 - q;
-      return sigma * 0.25 * t * t * t;
-    }
-    return 0.0;
-  }
+  // sph/kernel_formulas.hpp
+  double w(double r) const { return kernel_formula::cubic_spline_value(r * inv_h, sigma); }
   // sph/kernel_formulas.hpp (its two branches evaluated and one selected), with s = sigma / h^2
   double grad_scale() const { return sigma * inv_h * inv_h; }
   double grad_factor(double r) const { return kernel_formula::cubic_spline_grad_factor(r * inv_h, grad_scale()); }
@@ -36,13 +29,7 @@ struct WendlandC2Kernel {
   explicit WendlandC2Kernel(double h_)
       : h(h_), inv_h(1.0 / h_), sigma(21.0 / (16.0 * std::numbers::pi * h_ * h_ * h_)) {}
   double support() const { return 2.0 * h; }
-  double w(double r) const {
-    const double q = r * inv_h;
-    if (q >= 2.0) return 0.0;
-    const double t = 1.0 - 0.5 * q;
-    const double t2 = t * t;
-    return sigma * t2 * t2 * (2.0 * q + 1.0);
-  }
+  double w(double r) const { return kernel_formula::wendland_c2_value(r * inv_h, sigma); }
   // sph/kernel_formulas.hpp, with c = -5 sigma / h^2
   double grad_scale() const { return -5.0 * sigma * inv_h * inv_h; }
   double grad_factor(double r) const { return kernel_formula::wendland_c2_grad_factor(r * inv_h, grad_scale()); }

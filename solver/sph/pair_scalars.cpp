@@ -38,4 +38,15 @@ void gradient_factors(const GradFactorConstants& kernel, const double* r2, int c
     gradient_factors_loop(kernel, r2, count, f);
 }
 
+void kernel_values_plain(const KernelValueConstants& kernel, const double* r2, int count, double* w) {
+  kernel_values_loop(kernel, r2, count, w);
+}
+
+void kernel_values(const KernelValueConstants& kernel, const double* r2, int count, double* w) {
+  if (vector_form())
+    kernel_values_vector(kernel, r2, count, w);
+  else
+    kernel_values_loop(kernel, r2, count, w);
+}
+
 }  // namespace sphfdem

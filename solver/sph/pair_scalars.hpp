@@ -11,7 +11,8 @@
 // x86-64), and the pass then adds the terms up pair by pair in the neighbours' order, as before.
 // Only the expensive operations move into the vector loop: an earlier trial that moved the whole
 // pair body there lost to its loads and stores between the loops (README, Limitations). The
-// velocity-gradient pass takes the gradient factors alone (gradient_factors).
+// velocity-gradient pass takes the gradient factors alone (gradient_factors), and the walls'
+// extrapolation the kernel's values W(r) (kernel_values).
 //
 // The same bits either way: the loop (pair_scalars_loop.inc) is one text compiled twice, for
 // plain x86-64 and for AVX512F/AVX512VL, both without contraction into fused multiply-adds, and
@@ -35,6 +36,13 @@ struct GradFactorConstants {
   double scale = 0.0;     // the kernel's grad_scale(): s or c of sph/kernel_formulas.hpp [1/m^5]
 };
 
+// The kernel's value as constants (the same two kernels).
+struct KernelValueConstants {
+  bool wendland = false;  // false: the cubic spline
+  double inv_h = 0.0;     // 1 / h [1/m]
+  double sigma = 0.0;     // the kernel's normalisation [1/m^3]
+};
+
 struct CubicSplineKernel;
 struct WendlandC2Kernel;
 
@@ -44,6 +52,13 @@ GradFactorConstants grad_factor_constants(const K& kernel) {
   static_assert(std::is_same_v<K, CubicSplineKernel> || std::is_same_v<K, WendlandC2Kernel>,
                 "sph/pair_scalars_loop.inc calls the cubic spline's and Wendland C2's gradient factors only");
   return {std::is_same_v<K, WendlandC2Kernel>, kernel.inv_h, kernel.grad_scale()};
+}
+
+template <class K>
+KernelValueConstants kernel_value_constants(const K& kernel) {
+  static_assert(std::is_same_v<K, CubicSplineKernel> || std::is_same_v<K, WendlandC2Kernel>,
+                "sph/pair_scalars_loop.inc calls the cubic spline's and Wendland C2's values only");
+  return {std::is_same_v<K, WendlandC2Kernel>, kernel.inv_h, kernel.sigma};
 }
 
 // One batch: particle i's fields and its neighbours j = q[t] (rows of `in`, the pass's packed
@@ -69,10 +84,15 @@ void pair_scalars(const PairScalarsInput& in, int count, const PairScalarsOutput
 // F(sqrt(r2[t])) alone into f[t], t < count (the passes that need no more of the pair in a
 // batch: the velocity gradient's), chosen as above.
 void gradient_factors(const GradFactorConstants& kernel, const double* r2, int count, double* f);
+// W(sqrt(r2[t])) into w[t], t < count (the walls' extrapolation, sph/wall_extrapolation.cpp),
+// chosen as above: kernel.hpp's w() bit for bit.
+void kernel_values(const KernelValueConstants& kernel, const double* r2, int count, double* w);
 // The two forms of each, for the tests.
 void pair_scalars_plain(const PairScalarsInput& in, int count, const PairScalarsOutput& out);
 void pair_scalars_vector(const PairScalarsInput& in, int count, const PairScalarsOutput& out);  // AVX-512 only
 void gradient_factors_plain(const GradFactorConstants& kernel, const double* r2, int count, double* f);
 void gradient_factors_vector(const GradFactorConstants& kernel, const double* r2, int count, double* f);  // AVX-512 only
+void kernel_values_plain(const KernelValueConstants& kernel, const double* r2, int count, double* w);
+void kernel_values_vector(const KernelValueConstants& kernel, const double* r2, int count, double* w);  // AVX-512 only
 
 }  // namespace sphfdem

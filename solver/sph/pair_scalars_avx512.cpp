@@ -22,4 +22,8 @@ void gradient_factors_vector(const GradFactorConstants& kernel, const double* r2
   gradient_factors_loop(kernel, r2, count, f);
 }
 
+void kernel_values_vector(const KernelValueConstants& kernel, const double* r2, int count, double* w) {
+  kernel_values_loop(kernel, r2, count, w);
+}
+
 }  // namespace sphfdem

@@ -17,6 +17,18 @@ void gradient_factors_loop(const GradFactorConstants& k, const double* __restric
   }
 }
 
+void kernel_values_loop(const KernelValueConstants& k, const double* __restrict r2_, int count, double* __restrict w_) {
+  // kernel.hpp's w(r) of r = sqrt(r^2)
+  const double inv_h = k.inv_h, sigma = k.sigma;
+  if (k.wendland) {
+#pragma GCC ivdep
+    for (int t = 0; t < count; ++t) w_[t] = kernel_formula::wendland_c2_value(__builtin_sqrt(r2_[t]) * inv_h, sigma);
+  } else {
+#pragma GCC ivdep
+    for (int t = 0; t < count; ++t) w_[t] = kernel_formula::cubic_spline_value(__builtin_sqrt(r2_[t]) * inv_h, sigma);
+  }
+}
+
 void pair_scalars_loop(const PairScalarsInput& a, int count, const PairScalarsOutput& o) {
   const PairIn* __restrict in = a.in;
   const std::uint32_t* __restrict q_ = a.q;

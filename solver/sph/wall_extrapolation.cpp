@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sph/kernel.hpp"
+#include "sph/pair_scalars.hpp"
 
 namespace sphfdem {
 
@@ -21,6 +22,7 @@ void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid_, cons
   double* svx_all = start ? start_velocity->x : P.vx.data();
   double* svy_all = start ? start_velocity->y : P.vy.data();
   double* svz_all = start ? start_velocity->z : P.vz.data();
+  const KernelValueConstants kernel_constants = kernel_value_constants(kernel);
 #pragma omp parallel for schedule(static)
   for (long w = nf; w < n; ++w) {
     // A wall with no fluid within reach is not seen by any fluid particle: skip its sums.
@@ -34,14 +36,23 @@ void extrapolate_walls(ParticleArrays& P, const NeighbourGrid& fluid_grid_, cons
     double sw = 0.0, svx = 0.0, svy = 0.0, svz = 0.0, sp = 0.0, srho_r = 0.0, s0x = 0.0, s0y = 0.0, s0z = 0.0;
     double cx = 0.0, cy = 0.0, cz = 0.0;  // a Coulomb wall's sum W (x_j - x_w): towards the fluid
     const bool coulomb = wall_mu && wall_mu[w - nf] >= 0.0;
-    fluid_grid_.for_each_neighbour(x[w], y[w], z[w], x, y, z, [&](std::uint32_t j, double dx, double dy, double dz, double r2) {
-      const double wgt = kernel.w(std::sqrt(r2));
-      sw += wgt;
-      if (coulomb) cx -= wgt * dx, cy -= wgt * dy, cz -= wgt * dz;
-      svx += P.vx[j] * wgt, svy += P.vy[j] * wgt, svz += P.vz[j] * wgt;
-      if (start) s0x += svx_all[j] * wgt, s0y += svy_all[j] * wgt, s0z += svz_all[j] * wgt;
-      sp += P.p[j] * wgt;
-      srho_r += P.rho[j] * (g[0] * dx + g[1] * dy + g[2] * dz) * wgt;
+    // A buffer of neighbours at a time: first their kernel values in one vector loop
+    // (sph/pair_scalars.hpp: the square root and the branch on q of every pair, eight at a time),
+    // then the sums in the neighbours' order, as before.
+    fluid_grid_.for_each_neighbour_batch(x[w], y[w], z[w], x, y, z, [&](int nb, const std::uint32_t* bq, const double* bx,
+                                                                        const double* by, const double* bz, const double* br2) {
+      double wv[NeighbourGrid::buffer_capacity];
+      kernel_values(kernel_constants, br2, nb, wv);
+      for (int t = 0; t < nb; ++t) {
+        const std::uint32_t j = bq[t];
+        const double dx = bx[t], dy = by[t], dz = bz[t], wgt = wv[t];
+        sw += wgt;
+        if (coulomb) cx -= wgt * dx, cy -= wgt * dy, cz -= wgt * dz;
+        svx += P.vx[j] * wgt, svy += P.vy[j] * wgt, svz += P.vz[j] * wgt;
+        if (start) s0x += svx_all[j] * wgt, s0y += svy_all[j] * wgt, s0z += svz_all[j] * wgt;
+        sp += P.p[j] * wgt;
+        srho_r += P.rho[j] * (g[0] * dx + g[1] * dy + g[2] * dz) * wgt;
+      }
     });
     if (sw > 0.0) {
       P.p[w] = (sp + srho_r) / sw;
