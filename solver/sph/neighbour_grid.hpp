@@ -221,10 +221,17 @@ class NeighbourGrid {
         int nr = 0;
         int k_lo, k_hi;
         runs(2, support2_, k_lo, k_hi);
+        // A visit of the later neighbours (first > 0, p at a sorted position before first) skips
+        // the rows below p's and the rows before p's in its own plane: their cells precede p's
+        // in the linear order, so every run there ends before first and would be dropped. That
+        // was half of the rows of every pair-once visit.
+        const bool later = first > 0;
+        if (later) k_lo = std::max(k_lo, reach);
         for (int dk = k_lo; dk <= k_hi; ++dk) {
           const double rz = support2_ - g[2][dk];
           int j_lo, j_hi;
           runs(1, rz, j_lo, j_hi);
+          if (later && dk == reach) j_lo = std::max(j_lo, reach);
           for (int dj = j_lo; dj <= j_hi; ++dj) {
             int i_lo, i_hi;
             runs(0, rz - g[1][dj], i_lo, i_hi);
@@ -353,6 +360,7 @@ class NeighbourGrid {
     int nr = 0;
     for (int t = 0; t < cache.rows; ++t) {
       const StencilCache::Row& r = cache.row[t];
+      if (r.end <= first) continue;  // a row wholly before first (a later visit): no run, and no search
       const std::uint64_t* b0 = std::lower_bound(keys + r.begin, keys + r.end, r.first_cell + lo);
       const std::uint64_t* e = std::lower_bound(b0, keys + r.end, r.first_cell + hi + 1);
       const std::uint32_t b = std::max(static_cast<std::uint32_t>(b0 - keys), first), end = static_cast<std::uint32_t>(e - keys);
