@@ -79,13 +79,20 @@ void ParticleArrays::add_fluid(const std::array<double, 6>& s, double density, d
 void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vector<double>& scratch,
                              std::vector<std::int64_t>& scratch_id) {
   const std::size_t n = size();
+  const long nl = static_cast<long>(n);
   scratch.resize(n);
+  // Each element its own gather: in parallel (every 25 steps some 30 arrays over fluid and walls).
   for_each_array([&](std::vector<double>& v, double) {
-    for (std::size_t i = 0; i < n; ++i) scratch[i] = v[order[i]];
+    double* out = scratch.data();
+    const double* in = v.data();
+#pragma omp parallel for schedule(static) if (nl > 8192)
+    for (long i = 0; i < nl; ++i) out[i] = in[order[static_cast<std::size_t>(i)]];
     v.swap(scratch);
   });
   scratch_id.resize(n);
-  for (std::size_t i = 0; i < n; ++i) scratch_id[i] = id[order[i]];
+  std::int64_t* out_id = scratch_id.data();
+#pragma omp parallel for schedule(static) if (nl > 8192)
+  for (long i = 0; i < nl; ++i) out_id[i] = id[order[static_cast<std::size_t>(i)]];
   id.swap(scratch_id);
 }
 

@@ -799,6 +799,7 @@ void SphSystem::drift(double dt) {
   // Wall particles move with their prescribed velocity (a piston, a moving plate); walls at
   // rest stay exactly where they are.
   const double* wv[3] = {P.wx.data(), P.wy.data(), P.wz.data()};
+#pragma omp parallel for schedule(static) if (n - nf > 8192)
   for (long i = nf; i < n; ++i) {
     if (P.id[i] >= carried_begin_ && P.id[i] < carried_end_) continue;  // their structure moves them
     for (int a = 0; a < 3; ++a)
@@ -818,9 +819,13 @@ std::size_t SphSystem::remove_outside() {
     for (int a = 0; a < 3; ++a) o = o || (!per[a] && (pos[a][i] < lo[a] || pos[a][i] > hi[a]));
     return o;
   };
-  // A read-only scan first: most steps nothing leaves, and then nothing is written.
-  std::size_t first = 0;
-  while (first < nf && !outside(first)) ++first;
+  // A read-only scan first: most steps nothing leaves, and then nothing is written. In parallel,
+  // for the first one that left (the smallest index, whatever the thread count).
+  long first_out = static_cast<long>(nf);
+#pragma omp parallel for schedule(static) reduction(min : first_out) if (nf > 8192)
+  for (long i = 0; i < static_cast<long>(nf); ++i)
+    if (outside(static_cast<std::size_t>(i))) first_out = std::min(first_out, i);
+  const std::size_t first = static_cast<std::size_t>(first_out);
   if (first == nf) return 0;
   std::size_t out = 0;
   gone_.assign(nf, 0);
@@ -859,13 +864,17 @@ std::size_t SphSystem::first_bad_particle() const {
   const ParticleArrays& P = p_;
   const double lo = params_.density_min_ratio * eos().reference_density();
   const double hi = params_.density_max_ratio * eos().reference_density();
-  for (std::size_t i = 0; i < P.fluid; ++i) {
+  // Checked every step: in parallel, for the smallest bad index (the same on any thread count).
+  const long nf = static_cast<long>(P.fluid);
+  long first = nf;
+#pragma omp parallel for schedule(static) reduction(min : first) if (nf > 8192)
+  for (long i = 0; i < nf; ++i) {
     const bool finite = std::isfinite(P.x[i]) && std::isfinite(P.y[i]) && std::isfinite(P.z[i]) &&
                         std::isfinite(P.vx[i]) && std::isfinite(P.vy[i]) && std::isfinite(P.vz[i]) &&
                         std::isfinite(P.rho[i]) && std::isfinite(P.p[i]);
-    if (!finite || P.rho[i] < lo || P.rho[i] > hi || !eos().admissible(P.rho[i])) return i;
+    if (!finite || P.rho[i] < lo || P.rho[i] > hi || !eos().admissible(P.rho[i])) first = std::min(first, i);
   }
-  return P.size();
+  return first < nf ? static_cast<std::size_t>(first) : P.size();
 }
 
 std::string SphSystem::describe(std::size_t i) const {
