@@ -18,8 +18,9 @@ constexpr std::size_t dense_cells = std::size_t{1} << 23;
 constexpr std::size_t max_cells = std::size_t{1} << 42;
 constexpr int radix_bits = 11, radix_passes = 4;  // 44 bits
 // A build's element-wise loops (each particle's cell, each cell's occupancy, the sorted copies)
-// run in parallel from this many elements: the serial build was 7 % of a 2-thread step at 128k
-// fluid particles. Below, a parallel region's start costs more than it saves.
+// run in parallel from this many elements: the serial builds of the two grids and the pair
+// schedule were 7 % of a 2-thread step at 128k fluid particles. Below, a parallel region's
+// start costs more than it saves.
 constexpr long parallel_from = 8192;
 }  // namespace
 
@@ -169,8 +170,8 @@ void NeighbourGrid::build_near(std::size_t n) {
   // Each output run of `inner` cells is written from the input alone: the runs of a pass go in
   // parallel, over the outer index where there is more than one, else over the runs along the axis.
   const auto dilate = [&](int axis, std::size_t outer, std::size_t len, std::size_t inner) {
-    // By value: the byte stores may alias anything reached through a reference, and the
-    // compiler then reloads every such value at every byte (no vector loop).
+    // By value: a byte store may alias whatever is reached through a reference, which keeps
+    // the compiler from holding such a value in a register across the stores.
     const bool wraps = periodic_[axis];
     const std::uint8_t* const source = from;
     std::uint8_t* const target = to;
