@@ -5,6 +5,7 @@
 
 #include "core/cpu_features.hpp"
 #include "core/error.hpp"
+#include "core/threads.hpp"
 
 namespace sphfdem {
 
@@ -18,10 +19,8 @@ constexpr std::size_t dense_cells = std::size_t{1} << 23;
 constexpr std::size_t max_cells = std::size_t{1} << 42;
 constexpr int radix_bits = 11, radix_passes = 4;  // 44 bits
 // A build's element-wise loops (each particle's cell, each cell's occupancy, the sorted copies)
-// run in parallel from this many elements: the serial builds of the two grids and the pair
-// schedule were 7 % of a 2-thread step at 128k fluid particles. Below, a parallel region's
-// start costs more than it saves.
-constexpr long parallel_from = 8192;
+// run in parallel from core/threads.hpp's size.
+constexpr long parallel_from = parallel_loop_min;
 }  // namespace
 
 NeighbourGrid::NeighbourGrid(const Real3& min, const Real3& max, const Bool3& periodic, double support,
@@ -175,31 +174,29 @@ void NeighbourGrid::build_near(std::size_t n) {
     const bool wraps = periodic_[axis];
     const std::uint8_t* const source = from;
     std::uint8_t* const target = to;
-    const auto dilate_run = [source, target, wraps, len, inner](std::size_t o, std::size_t i) {
+    // The run d cells from run i along the axis: wrapped on a periodic axis, -1 beyond a closed side.
+    const auto neighbour_run = [wraps, len](std::size_t i, int d) {
+      long k = static_cast<long>(i) + d;
+      if (k >= 0 && k < static_cast<long>(len)) return k;
+      if (!wraps) return -1L;
+      return k < 0 ? k + static_cast<long>(len) : k - static_cast<long>(len);
+    };
+    const auto dilate_run = [source, target, len, inner, neighbour_run](std::size_t o, std::size_t i) {
       const std::uint8_t* src = source + o * len * inner;
       std::uint8_t* out = target + (o * len + i) * inner;
       if (inner == 1) {
         // Along x, cell by cell: the general loop's set-up per byte made this pass five times
         // slower than the OR of five bytes it is.
         std::uint8_t v = 0;
-        for (int d = -reach; d <= reach; ++d) {
-          long k = static_cast<long>(i) + d;
-          if (k < 0 || k >= static_cast<long>(len)) {
-            if (!wraps) continue;
-            k = k < 0 ? k + static_cast<long>(len) : k - static_cast<long>(len);
-          }
-          v |= src[k];
-        }
+        for (int d = -reach; d <= reach; ++d)
+          if (const long k = neighbour_run(i, d); k >= 0) v |= src[k];
         *out = v;
         return;
       }
       std::fill(out, out + inner, std::uint8_t{0});
       for (int d = -reach; d <= reach; ++d) {
-        long k = static_cast<long>(i) + d;
-        if (k < 0 || k >= static_cast<long>(len)) {
-          if (!wraps) continue;
-          k = k < 0 ? k + static_cast<long>(len) : k - static_cast<long>(len);
-        }
+        const long k = neighbour_run(i, d);
+        if (k < 0) continue;
         const std::uint8_t* in = src + static_cast<std::size_t>(k) * inner;
         const std::size_t count = inner;
         for (std::size_t t = 0; t < count; ++t) out[t] |= in[t];

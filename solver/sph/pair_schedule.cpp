@@ -1,5 +1,7 @@
 #include "sph/pair_schedule.hpp"
 
+#include "core/threads.hpp"
+
 #include <algorithm>
 #include <climits>
 
@@ -12,7 +14,7 @@ void PairSchedule::build(const NeighbourGrid& grid, std::size_t n) {
   int lo[3] = {INT_MAX, INT_MAX, INT_MAX}, hi[3] = {INT_MIN, INT_MIN, INT_MIN};
   cells_.resize(3 * n);
   const long nl = static_cast<long>(n);
-#pragma omp parallel for schedule(static) reduction(min : lo[:3]) reduction(max : hi[:3]) if (nl > 8192)
+#pragma omp parallel for schedule(static) reduction(min : lo[:3]) reduction(max : hi[:3]) if (nl > parallel_loop_min)
   for (long s = 0; s < nl; ++s) {
     const auto c = grid.cell_of(sorted[s]);
     for (int a = 0; a < 3; ++a) {

@@ -1,5 +1,7 @@
 #include "sph/particle_arrays.hpp"
 
+#include "core/threads.hpp"
+
 #include "core/erase_flagged.hpp"
 #include "core/error.hpp"
 
@@ -85,13 +87,13 @@ void ParticleArrays::permute(const std::vector<std::uint32_t>& order, std::vecto
   for_each_array([&](std::vector<double>& v, double) {
     double* out = scratch.data();
     const double* in = v.data();
-#pragma omp parallel for schedule(static) if (nl > 8192)
+#pragma omp parallel for schedule(static) if (nl > parallel_loop_min)
     for (long i = 0; i < nl; ++i) out[i] = in[order[static_cast<std::size_t>(i)]];
     v.swap(scratch);
   });
   scratch_id.resize(n);
   std::int64_t* out_id = scratch_id.data();
-#pragma omp parallel for schedule(static) if (nl > 8192)
+#pragma omp parallel for schedule(static) if (nl > parallel_loop_min)
   for (long i = 0; i < nl; ++i) out_id[i] = id[order[static_cast<std::size_t>(i)]];
   id.swap(scratch_id);
 }

@@ -1,5 +1,7 @@
 #include "sph/sph_system.hpp"
 
+#include "core/threads.hpp"
+
 #include "sph/momentum.hpp"
 #include "sph/viscoplastic_flow.hpp"
 #include "sph/particle_eos.hpp"
@@ -799,7 +801,7 @@ void SphSystem::drift(double dt) {
   // Wall particles move with their prescribed velocity (a piston, a moving plate); walls at
   // rest stay exactly where they are.
   const double* wv[3] = {P.wx.data(), P.wy.data(), P.wz.data()};
-#pragma omp parallel for schedule(static) if (n - nf > 8192)
+#pragma omp parallel for schedule(static) if (n - nf > parallel_loop_min)
   for (long i = nf; i < n; ++i) {
     if (P.id[i] >= carried_begin_ && P.id[i] < carried_end_) continue;  // their structure moves them
     for (int a = 0; a < 3; ++a)
@@ -822,7 +824,7 @@ std::size_t SphSystem::remove_outside() {
   // A read-only scan first: most steps nothing leaves, and then nothing is written. In parallel,
   // for the first one that left (the smallest index, whatever the thread count).
   long first_out = static_cast<long>(nf);
-#pragma omp parallel for schedule(static) reduction(min : first_out) if (nf > 8192)
+#pragma omp parallel for schedule(static) reduction(min : first_out) if (nf > parallel_loop_min)
   for (long i = 0; i < static_cast<long>(nf); ++i)
     if (outside(static_cast<std::size_t>(i))) first_out = std::min(first_out, i);
   const std::size_t first = static_cast<std::size_t>(first_out);
@@ -867,7 +869,7 @@ std::size_t SphSystem::first_bad_particle() const {
   // Checked every step: in parallel, for the smallest bad index (the same on any thread count).
   const long nf = static_cast<long>(P.fluid);
   long first = nf;
-#pragma omp parallel for schedule(static) reduction(min : first) if (nf > 8192)
+#pragma omp parallel for schedule(static) reduction(min : first) if (nf > parallel_loop_min)
   for (long i = 0; i < nf; ++i) {
     const bool finite = std::isfinite(P.x[i]) && std::isfinite(P.y[i]) && std::isfinite(P.z[i]) &&
                         std::isfinite(P.vx[i]) && std::isfinite(P.vy[i]) && std::isfinite(P.vz[i]) &&
