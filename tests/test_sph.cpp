@@ -563,6 +563,52 @@ TEST(NeighbourGrid, BatchVisitsGiveTheNeighboursInTheirOrder) {
   EXPECT_GT(largest_batch, 0u);
 }
 
+// build_if_moved keeps the grid only when a build would give the same one: the same positions
+// bit for bit (0.0 and -0.0 differ), from the same arrays, with no plain build in between. A kept
+// grid must visit what a fresh build visits, in its order.
+TEST(NeighbourGrid, BuildIfMovedBuildsExactlyWhenThePositionsChanged) {
+  for (auto form : {NeighbourGrid::Form::dense, NeighbourGrid::Form::sparse}) {
+    RandomCloud cloud(23, 2000);
+    std::vector<double>&x = cloud.x, &y = cloud.y, &z = cloud.z;
+    y[5] = 0.0;
+    NeighbourGrid grid(cloud.lo, cloud.hi, cloud.periodic, RandomCloud::support, form);
+    const auto same_visits_as_a_build = [&] {
+      const NeighbourGrid fresh = cloud.grid(form);
+      for (std::size_t i = 0; i < x.size(); i += 97) {
+        std::vector<std::uint32_t> a, b;
+        grid.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(),
+                                [&](std::uint32_t j, double, double, double, double) { a.push_back(j); });
+        fresh.for_each_neighbour(x[i], y[i], z[i], x.data(), y.data(), z.data(),
+                                 [&](std::uint32_t j, double, double, double, double) { b.push_back(j); });
+        if (a != b) return false;
+      }
+      return true;
+    };
+    EXPECT_TRUE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    EXPECT_FALSE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    EXPECT_TRUE(same_visits_as_a_build());
+    // one coordinate one ulp on, far enough to change cells (moved across a cell face)
+    const double face = grid.cell_size(0) * 3.0;
+    x[7] = std::nextafter(face, 0.0);
+    EXPECT_TRUE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    x[7] = face;
+    EXPECT_TRUE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    EXPECT_TRUE(same_visits_as_a_build());
+    y[5] = -0.0;
+    EXPECT_TRUE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    EXPECT_FALSE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    // fewer particles, other arrays with the same values, and a plain build in between
+    EXPECT_TRUE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size() - 1));
+    EXPECT_TRUE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    const std::vector<double> x2 = x;
+    EXPECT_TRUE(grid.build_if_moved(x2.data(), y.data(), z.data(), x.size()));
+    EXPECT_TRUE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    grid.build(x.data(), y.data(), z.data(), x.size() / 2);
+    EXPECT_TRUE(grid.build_if_moved(x.data(), y.data(), z.data(), x.size()));
+    EXPECT_TRUE(same_visits_as_a_build());
+  }
+}
+
 // The schedule's slabs of one phase run at once: no particle may be written (as an owner or as
 // the later neighbour of one) by two slabs of a phase. Every position is an owner once. Boxes
 // whose x ring has 10, 14 and 12 cells: 5 slabs (the last two would meet the first two in

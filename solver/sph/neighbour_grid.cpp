@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 
 #include "core/cpu_features.hpp"
 #include "core/error.hpp"
@@ -64,7 +65,23 @@ void NeighbourGrid::copy_sorted_positions(const double* x, const double* y, cons
   }
 }
 
+bool NeighbourGrid::build_if_moved(const double* x, const double* y, const double* z, std::size_t n) {
+  // memcmp, not ==: -0.0 and 0.0 (which a build might sort alike) count as moved, so that the
+  // test is the build's own input, bit for bit.
+  const std::size_t bytes = n * sizeof(double);
+  if (kept_ && n == kept_x_.size() && x == kept_from_[0] && y == kept_from_[1] && z == kept_from_[2] &&
+      (n == 0 || (std::memcmp(x, kept_x_.data(), bytes) == 0 && std::memcmp(y, kept_y_.data(), bytes) == 0 &&
+                  std::memcmp(z, kept_z_.data(), bytes) == 0)))
+    return false;
+  build(x, y, z, n);
+  kept_x_.assign(x, x + n), kept_y_.assign(y, y + n), kept_z_.assign(z, z + n);
+  kept_from_[0] = x, kept_from_[1] = y, kept_from_[2] = z;
+  kept_ = true;
+  return true;
+}
+
 void NeighbourGrid::build(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked) {
+  kept_ = false;
   if (sparse_) return build_sparse(x, y, z, n, n_marked);
   cell_of_.resize(n);
   sorted_.resize(n);

@@ -38,6 +38,11 @@ class NeighbourGrid {
   // Sorts particles 0..n-1 into cells; particles 0..n_marked-1 are counted per cell as well
   // (marked_near finds them).
   void build(const double* x, const double* y, const double* z, std::size_t n, std::size_t n_marked = 0);
+  // As build (nothing marked), unless the positions are those of this call's last build, bit for
+  // bit and from the same arrays: the grid a build would give is then the one there is, since a
+  // build depends on the positions alone. A tank's walls never move, and their grid's build was
+  // 2 % of a 2-thread step at 128k fluid particles. Returns whether it built.
+  bool build_if_moved(const double* x, const double* y, const double* z, std::size_t n);
   // Marks anew, without sorting again: particle p of the last build is marked where mark[p] != 0
   // (sleeping deposits: the awake particles, sph_system.cpp).
   void remark(const std::uint8_t* mark);
@@ -574,6 +579,11 @@ class NeighbourGrid {
   std::uint64_t builds_ = 0;  // builds so far: a StencilCache of an earlier build is refilled
   std::vector<double> xs_, ys_, zs_;
   const double* built_[3] = {nullptr, nullptr, nullptr};
+  // build_if_moved: the positions of its last build and their arrays (kept_ is false after a
+  // plain build, whose positions are not copied).
+  bool kept_ = false;
+  std::vector<double> kept_x_, kept_y_, kept_z_;
+  const double* kept_from_[3] = {nullptr, nullptr, nullptr};
   void copy_sorted_positions(const double* x, const double* y, const double* z);
 };
 

@@ -472,11 +472,11 @@ void SphSystem::rates(const K& kernel, const ViscoplasticFlow& material) {
   // 2. Neighbour grids: over the fluid (the walls' sums, the pair passes' fluid pairs and their
   // order) and over the walls (the pair passes' wall pairs).
   // Walls with no fluid near are skipped through occupied_near; the marks are for sleeping
-  // deposits (mark_sleepers).
+  // deposits (mark_sleepers). The walls' grid is built again only when a wall moved.
   fluid_grid_.build(P.x.data(), P.y.data(), P.z.data(), P.fluid);
   pair_schedule_.build(fluid_grid_, P.fluid);
   if (sleep_) mark_sleepers();
-  if (P.wall > 0) wall_grid_.build(P.x.data() + P.fluid, P.y.data() + P.fluid, P.z.data() + P.fluid, P.wall);
+  if (P.wall > 0) wall_grid_.build_if_moved(P.x.data() + P.fluid, P.y.data() + P.fluid, P.z.data() + P.fluid, P.wall);
   // 3. Walls (Adami et al. 2012). With implicit viscosity the viscous rates see the step's start
   // velocity (see predict), and the walls mirror that one for them as well.
   const bool start = start_valid_;
