@@ -1,6 +1,8 @@
 // Geometry: point-triangle projection, STL and OBJ readers, primitives.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 
 #include "contact/particle_surface.hpp"
@@ -242,6 +244,34 @@ TEST(ParticleSurfaceContact, CornerParticleFeelsBothSurfaces) {
   contact.normal_forces(1, &x, &y, &z, &zero, &zero, &zero, &m, &ax, &ay, &az);
   EXPECT_NEAR(ax, 1000.0 * 0.002, 1e-9);
   EXPECT_NEAR(az, 1000.0 * 0.003, 1e-9);
+}
+
+// A plate of finite height (a flume's measuring plate, which sand may overtop): a particle that
+// went over its top edge and sits just behind it is pushed on, away from the plate, when the plate
+// is two-sided; a one-sided surface takes it for one that came through and pushes it back through
+// (the Bingham flume at a 0.3 m plate: a particle thrown back at 222 m/s). In front both push the
+// same, and a particle above the top edge is pushed away from the edge.
+TEST(ParticleSurfaceContact, TwoSidedPlatePushesAParticleBehindItAway) {
+  ContactSurface plate;
+  plate.mesh = rectangle_mesh(Vec3(0, -1, 0), Vec3(0, 0, 0.3), Vec3(0, 2, 0));  // normal -x, top edge z = 0.3
+  plate.stiffness = 1000.0;
+  const double m = 1.0, zero = 0.0, y = 0.0;
+  const auto push = [&](bool two_sided, double x, double z) {
+    ContactSurface s = plate;
+    s.two_sided = two_sided;
+    ParticleSurfaceContact contact({s}, 0.01);
+    double ax = 0, ay = 0, az = 0;
+    contact.normal_forces(1, &x, &y, &z, &zero, &zero, &zero, &m, &ax, &ay, &az);
+    return std::array<double, 2>{ax, az};
+  };
+  EXPECT_NEAR(push(false, 0.004, 0.2)[0], -1000.0 * 0.014, 1e-9);  // behind, one-sided: back through
+  EXPECT_NEAR(push(true, 0.004, 0.2)[0], 1000.0 * 0.006, 1e-9);    // behind, two-sided: on, away
+  for (bool two_sided : {false, true}) {
+    EXPECT_NEAR(push(two_sided, -0.004, 0.2)[0], -1000.0 * 0.006, 1e-9);  // in front
+    const auto over = push(two_sided, 0.0, 0.305);                         // over the top edge
+    EXPECT_NEAR(over[0], 0.0, 1e-12);
+    EXPECT_NEAR(over[1], 1000.0 * 0.005, 1e-9);
+  }
 }
 
 // Found by fuzzing the STL reader (tests/fuzz/, issue 14): finite coordinates whose cross

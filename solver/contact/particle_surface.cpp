@@ -141,7 +141,8 @@ void ParticleSurfaceContact::normal_forces(std::size_t n, const double* x, const
           for (int k = 0; k < 3; ++k) rec.weight[slot][k] = w[k];
         }
         const double side = d.dot(t.n);
-        if (side >= 0.0) {  // in front: push away from the nearest surface point
+        // In front, or on either side of a plate: pushed away from the nearest surface point.
+        if (side >= 0.0 || (surfaces_[t.surface].two_sided && dist > 0.0)) {
           direction[slot] = dist > 0.0 ? Vec3(d / dist) : t.n;
           depth[slot] = thickness_ - dist;
         } else {  // behind the face (came through within a step): push back out along its normal

@@ -39,6 +39,10 @@ struct ContactSurface {
   double friction = 0.0;   // mu [1]
   double stiffness = 0.0;  // k_p [N/m]
   double damping = 0.0;    // zeta: normal dashpot 2 zeta sqrt(k_p m) against the approach speed [1]
+  // A thin plate: a particle behind it is pushed away from it, as one in front. A one-sided
+  // surface takes a particle behind it for one that came through within a step and pushes it back
+  // out, which throws a particle that went over a plate's top edge back through it.
+  bool two_sided = false;
 };
 
 class ParticleSurfaceContact {

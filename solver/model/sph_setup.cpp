@@ -188,6 +188,7 @@ SphSetup sph_setup(const Scene& scene, nlohmann::json* record) {
     c.name = f.name.empty() ? "surface" + std::to_string(k + 1) : f.name;
     c.friction = f.friction;
     c.damping = f.damping;
+    c.two_sided = f.two_sided;
     // k_p: 100 times the stiffness of one particle's worth of the fluid's bulk, rho0 c0^2 dp.
     // Next to a surface a particle's kernel support is cut, and the pressure term pushes it
     // towards the surface with a force that grows as the particle compresses: the penalty must

@@ -373,7 +373,11 @@ const SectionBinding<SurfaceParams>& surface_binding() {
               "stiffness of one particle (softer penalties let the cut kernel support near the surface win)")
         .real("damping", &SurfaceParams::damping, "1", Range::closed(0.0, 1.0), 0.0,
               "ratio zeta of a normal dashpot 2 zeta sqrt(k_p m) against the approach speed (not in the paper; "
-              "0 = pure penalty): damps particles bouncing on the contact springs");
+              "0 = pure penalty): damps particles bouncing on the contact springs")
+        .boolean("two_sided", &SurfaceParams::two_sided, false,
+                 "true: a thin plate that particles may pass around (over its top edge), each side pushing them "
+                 "away; false: one-sided, a particle found behind it came through within a step and is pushed "
+                 "back out along the normal");
     return b;
   }();
   return binding;

@@ -110,6 +110,7 @@ struct SurfaceParams {
   double friction = 0.0;       // Coulomb mu
   double stiffness = 0.0;      // k_p [N/m]; 0: automatic
   double damping = 0.0;        // normal dashpot ratio zeta
+  bool two_sided = false;      // a thin plate: particles on either side pushed away from it
 };
 
 // [terrain]: the ground the flow runs on, a DEM raster read through GDAL and used as a height

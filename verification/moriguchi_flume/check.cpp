@@ -40,8 +40,12 @@ constexpr double paper_tolerance = 0.25;               // issue 17: the Bingham 
 constexpr double plateau = 192.0;                      // N: the experiment's mean plateau
 constexpr double slope = 45.0 * M_PI / 180.0;          // the flume's inclination
 // Measurement: the force is averaged over 0.05 s (a load cell's response; the raw penalty
-// force of a few hundred particles rattles), and the onset is the first time the raw force
-// exceeds 5 % of the plateau. The static load is the mean over the run's last 0.2 s.
+// force of a few hundred particles rattles), as the change of the plate's impulse over the
+// window divided by its length: the series samples the force every 5 ms, and a particle's blow
+// lasts a few steps, so a mean of the samples counted a lone blow caught by a sample at 5 ms's
+// worth (one particle at 0.690 s made a 236 N "mean") and missed the others. The onset is the
+// first time that mean exceeds 5 % of the plateau. The static load is each surface's mean over
+// the run's last 0.2 s, from its impulse in the same way.
 constexpr double smoothing_window = 0.05;              // s
 constexpr double onset_threshold = 0.05 * plateau;     // N
 constexpr double late_window = 0.2;                    // s
@@ -56,6 +60,8 @@ struct FlumeRun {
   double peak = 0.0, peak_time = 0.0, raw_peak = 0.0, onset = NAN, late = 0.0;
   double imbalance = 0.0, moved = 0.0, wall_s = 0.0, cost_ns = 0.0;
   double mass = 0.0, height_at_plate = 0.0, max_speed_end = 0.0;
+  double held_mass = 0.0, over_mass = 0.0;  // at the end: the sand before the plate, and the sand that went over it
+  double plate_height = 0.0;                // m
   std::vector<double> late_x;  // each surface's mean along-slope force over the last 0.2 s [N]
   long particles = 0, steps = 0;
   std::string hash;
@@ -87,7 +93,11 @@ FlumeRun run_flume(const CaseContext& ctx, const std::string& scene_file, double
     if (s.name == "side_left") f.side_mu = s.friction;
   }
   f.hash = run.state_hash, f.threads = run.threads;
-  f.particles = run.record["fluid_particles"].get<long>();
+  // Every particle of the box: those that went over the plate and left the flume are removed.
+  const long removed = run.record["removed_particles"].get<long>();
+  f.particles = run.record["fluid_particles"].get<long>() + removed;
+  for (const SurfaceParams& p : scene.surfaces)
+    if (p.name == "plate") f.plate_height = std::sqrt(p.edge1[0] * p.edge1[0] + p.edge1[1] * p.edge1[1] + p.edge1[2] * p.edge1[2]);
   const double rate = run.record["fluid_particle_steps_per_s"].get<double>();
   f.cost_ns = rate > 0.0 ? 1e9 / rate : 0.0;
   const CsvTable s = read_csv(opt.out_dir / "series.csv");
@@ -95,29 +105,30 @@ FlumeRun run_flume(const CaseContext& ctx, const std::string& scene_file, double
   const auto imbalance = s.values("energy_imbalance [J]"), scale = s.values("energy_scale [J]");
   for (double v : imbalance) f.imbalance = std::max(f.imbalance, std::fabs(v));
   f.moved = scale.back();
-  // Centred moving average over the window (rows are evenly spaced by the series interval).
+  // The centred mean over the window, from the impulse (rows are evenly spaced by the series
+  // interval; the window shrinks at the ends of the run).
   const std::size_t n = f.time.size();
   const double dt = n > 1 ? f.time[1] - f.time[0] : 1.0;
-  const long half = std::max(0L, static_cast<long>(std::lround(0.5 * smoothing_window / dt)));
+  const long half = std::max(1L, static_cast<long>(std::lround(0.5 * smoothing_window / dt)));
+  const auto impulse = s.values("impulse_plate_x [N s]");
   f.smooth.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     const long a = std::max(0L, static_cast<long>(i) - half), b = std::min(static_cast<long>(n) - 1, static_cast<long>(i) + half);
-    double sum = 0.0;
-    for (long k = a; k <= b; ++k) sum += f.force[k];
-    f.smooth[i] = sum / static_cast<double>(b - a + 1);
+    f.smooth[i] = b > a ? (impulse[b] - impulse[a]) / (f.time[b] - f.time[a]) : f.force[i];
   }
   for (std::size_t i = 0; i < n; ++i) {
-    if (std::isnan(f.onset) && f.force[i] > onset_threshold) f.onset = f.time[i];
+    if (std::isnan(f.onset) && f.smooth[i] > onset_threshold) f.onset = f.time[i];
     if (f.smooth[i] > f.peak) f.peak = f.smooth[i], f.peak_time = f.time[i];
     f.raw_peak = std::max(f.raw_peak, f.force[i]);
   }
-  // The static load: each surface's mean along-slope force over the last 0.2 s.
+  // The static load: each surface's mean along-slope force over the last 0.2 s (its impulse's
+  // change over that time).
+  std::size_t first_late = n - 1;
+  while (first_late > 0 && f.time[first_late - 1] >= f.time.back() - late_window) --first_late;
   for (const std::string& name : surface_names) {
-    const auto fx = s.values("force_" + name + "_x [N]");
-    double sum = 0.0, count = 0.0;
-    for (std::size_t i = 0; i < n; ++i)
-      if (f.time[i] >= f.time.back() - late_window) sum += fx[i], count += 1.0;
-    f.late_x.push_back(count > 0.0 ? sum / count : 0.0);
+    const auto jx = s.values("impulse_" + name + "_x [N s]");
+    const double span = f.time.back() - f.time[first_late];
+    f.late_x.push_back(span > 0.0 ? (jx.back() - jx[first_late]) / span : 0.0);
   }
   f.late = f.late_x.front();
   // The deposit at the end: its mean depth against the plate (the particles' lattice volume
@@ -128,11 +139,18 @@ FlumeRun run_flume(const CaseContext& ctx, const std::string& scene_file, double
   const auto x = read_hdf5_dataset(last, "/nodes/position").values;
   const auto v = read_hdf5_dataset(last, "/nodes/velocity").values;
   constexpr double strip = 0.1, width = 0.3;  // m: along the flume, and the flume's width
+  const double particle_mass = rho0 * dp * dp * dp;
+  f.over_mass = static_cast<double>(removed) * particle_mass;
   for (std::size_t i = 0; 3 * i < x.size(); ++i) {
+    if (x[3 * i] >= plate_x) {
+      f.over_mass += particle_mass;  // beyond the plate, on its way out
+      continue;
+    }
+    f.held_mass += particle_mass;
     if (x[3 * i] > plate_x - strip) f.height_at_plate += dp * dp * dp / (strip * width);
     f.max_speed_end = std::max(f.max_speed_end, std::sqrt(v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]));
   }
-  f.mass = static_cast<double>(f.particles) * rho0 * dp * dp * dp;
+  f.mass = static_cast<double>(f.particles) * particle_mass;
   return f;
 }
 
@@ -181,7 +199,7 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
   std::vector<FlumeRun> bingham = {run_flume(ctx, "flume.toml", dp0, 1.0, {}, label_of("bingham", dp0))};
   // 3. The extended part: the granular row's sensitivities, finer resolutions of both, and the
   //    Bingham run's penalty stiffness.
-  std::vector<FlumeRun> kp;
+  std::vector<FlumeRun> kp, tall;
   if (ctx.extended) {
     // The extended granular runs stop at 1.5 s, as before the gated run went on to rest: five runs
     // to 2.5 s would push the heavy ctest past its 90 min. Their late load is at 1.5 s (README).
@@ -201,6 +219,17 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
     }
     granular.push_back(run_flume(ctx, "flume_granular.toml", 0.02, 1.0, {to_1_5}, label_of("granular", 0.02)));
     for (double dp : {0.02, 1.0 / 60.0}) bingham.push_back(run_flume(ctx, "flume.toml", dp, 1.0, {}, label_of("bingham", dp)));
+    // The plate 1.5 m high, which no sand overtops (the scenes before 2026-12-25), both rows to
+    // their scenes' end: the plate's height is an assumption (reference_data README).
+    for (const char* scene : {"flume_granular.toml", "flume.toml"}) {
+      const Scene sc = read_scene(ctx.case_dir / scene);
+      SceneOverrides o;
+      for (std::size_t k = 0; k < sc.surfaces.size(); ++k)
+        if (sc.surfaces[k].name == "plate") o.push_back("surface." + std::to_string(k) + ".edge1=[0.0, 0.0, 1.5]");
+      tall.push_back(run_flume(ctx, scene, dp0, 1.0, o,
+                               std::string(sc.material->rheology == RheologyModel::drucker_prager ? "granular" : "bingham") +
+                                   "_plate1.5"));
+    }
     for (double factor : {0.3, 3.0}) {
       char label[48];
       std::snprintf(label, sizeof label, "bingham_dp%.4g_kp%g", dp0, factor);
@@ -211,18 +240,19 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
   const FlumeRun& b = bingham.front();
 
   r.metrics.push_back({"granular_peak_impact_force", g.peak, peak_low, peak_high, 0.0, "range", "N", "experiment",
-                       "Drucker-Prager soil, 2880 particles: largest 0.05 s mean of the plate's normal force, against "
+                       "Drucker-Prager soil, 2880 particles: largest 0.05 s mean of the plate's normal force (from its "
+                       "impulse), against "
                        "the five experimental peaks (Moriguchi et al. 2009)"});
   r.metrics.push_back({"granular_impact_onset", g.onset, onset_low, onset_high, 0.0, "range", "s", "experiment",
-                       "Drucker-Prager soil, 2880 particles: first time the plate's force exceeds 5 % of the 192 N "
+                       "Drucker-Prager soil, 2880 particles: first time the plate's 0.05 s mean force exceeds 5 % of the 192 N "
                        "plateau (experiment about 0.75 s)"});
   r.metrics.push_back({"bingham_peak_impact_force", b.peak, paper_peak, 0.0, paper_tolerance, "rel", "N", "published",
-                       "the paper's Bingham model (Eq. 21 with tan 35 deg), 2880 particles: against the paper's own "
+                       "the paper's Bingham model (Eq. 21 with tan 35 deg), 2880 particles: largest 0.05 s mean, against the paper's own "
                        "SPH-FEM peak, 234 N (Bao et al. 2023, Section 3.3), within 25 %"});
 
   // The force histories, smoothed, with the experiment's band, onset and the paper's value.
   std::vector<const FlumeRun*> all;
-  for (const auto* v : {&granular, &sensitivity, &bingham, &kp})
+  for (const auto* v : {&granular, &sensitivity, &bingham, &kp, &tall})
     for (const FlumeRun& f : *v) all.push_back(&f);
   std::size_t n = g.time.size();
   for (const FlumeRun* f : all) n = std::min(n, f->time.size());
@@ -276,6 +306,7 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
     const char* sens_labels[] = {"phi - 3 deg", "phi + 3 deg", "bed and side friction - 0.1", "bed and side friction + 0.1"};
     for (std::size_t k = 0; k < sensitivity.size(); ++k)
       sens.series.push_back({"force.csv", "time_s", sensitivity[k].label + "_N", sens_labels[k], "lines"});
+    if (!tall.empty()) sens.series.push_back({"force.csv", "time_s", tall[0].label + "_N", "plate 1.5 m high (no overtopping)", "lines"});
     sens.extra = {bands[0], bands[1]};
     r.plots.push_back(sens);
   }
@@ -291,32 +322,36 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
   char note[1024];
   for (const FlumeRun* f : all) {
     std::snprintf(note, sizeof note,
-                  "%s: %s, dp = %.4g m, phi %g deg, bed friction %g, side friction %g, k_p x %g: %ld particles, %ld "
+                  "%s: %s, dp = %.4g m, phi %g deg, bed friction %g, side friction %g, k_p x %g, plate %g m high: %ld "
+                  "particles, %.1f kg of %.1f kg over the plate by the end, %ld "
                   "steps, %.1f s (%.0f ns per particle-step); peak %.1f N at %.3f s (raw %.1f N), onset %.3f s, "
                   "force over the last 0.2 s %.1f N, largest speed at the end %.3g m/s, budget imbalance %.3g J of "
                   "%.4g J moved (%.2f %%)",
-                  f->label.c_str(), f->material.c_str(), f->dp, f->phi, f->bed_mu, f->side_mu, f->kp_factor, f->particles,
-                  f->steps, f->wall_s, f->cost_ns, f->peak, f->peak_time, f->raw_peak, f->onset, f->late,
+                  f->label.c_str(), f->material.c_str(), f->dp, f->phi, f->bed_mu, f->side_mu, f->kp_factor, f->plate_height,
+                  f->particles, f->over_mass, f->mass, f->steps, f->wall_s, f->cost_ns, f->peak, f->peak_time, f->raw_peak, f->onset, f->late,
                   f->max_speed_end, f->imbalance, f->moved, 100.0 * f->imbalance / f->moved);
     r.notes.push_back(note);
   }
-  // The static load at rest, decomposed, beside two estimates: a rigid block of all the sand
-  // held by the plate and bed friction, m g (sin - mu_b cos); and Rankine's active thrust of the
+  // The static load at rest, decomposed, beside two estimates: a rigid block of the sand held
+  // before the plate, by the plate and bed friction, m g (sin - mu_b cos); and Rankine's active thrust of the
   // deposit's height at the plate, 1/2 K_a rho0 g cos(45) H^2 B (gravity's bed-normal part as
   // the "vertical"; it leaves out the along-slope weight the plate also holds).
-  for (const FlumeRun* f : {&g, &b}) {
-    const double weight_x = f->mass * 9.81 * std::sin(slope);
-    const double block = f->mass * 9.81 * (std::sin(slope) - f->bed_mu * std::cos(slope));
+  std::vector<const FlumeRun*> at_rest = {&g, &b};
+  for (const FlumeRun& f : tall) at_rest.push_back(&f);
+  for (const FlumeRun* f : at_rest) {
+    const double weight_x = f->held_mass * 9.81 * std::sin(slope);
+    const double block = f->held_mass * 9.81 * (std::sin(slope) - f->bed_mu * std::cos(slope));
     const double phi = f->phi * M_PI / 180.0, ka = (1.0 - std::sin(phi)) / (1.0 + std::sin(phi));
     const double rankine = 0.5 * ka * granular_scene.material->reference_density * 9.81 * std::cos(slope) *
                            f->height_at_plate * f->height_at_plate * 0.3;
     std::snprintf(note, sizeof note,
                   "static load of %s over the last 0.2 s, along the slope: plate %.1f N, bed %.1f N, side walls %.1f N "
-                  "+ %.1f N, back wall %.1f N; sum %.1f N of the sand's along-slope weight %.1f N (%.1f kg). "
+                  "+ %.1f N, back wall %.1f N; sum %.1f N of the along-slope weight %.1f N of the sand before the plate at "
+                  "the end (%.1f kg). "
                   "Estimates for the plate: a rigid block with the bed's friction %.1f N; Rankine's active thrust of "
                   "the deposit's mean depth within 0.1 m of the plate, %.3f m, %.1f N",
                   f->label.c_str(), f->late_x[0], f->late_x[1], f->late_x[2], f->late_x[3], f->late_x[4],
-                  f->late_x[0] + f->late_x[1] + f->late_x[2] + f->late_x[3] + f->late_x[4], weight_x, f->mass, block,
+                  f->late_x[0] + f->late_x[1] + f->late_x[2] + f->late_x[3] + f->late_x[4], weight_x, f->held_mass, block,
                   f->height_at_plate, rankine);
     r.notes.push_back(note);
   }
@@ -332,13 +367,14 @@ CaseResult run_moriguchi_flume(const CaseContext& ctx) {
   if (!ctx.extended)
     r.notes.push_back("the extended part (sphfdem verify moriguchi_flume --extended) adds the granular row's sensitivity "
                       "to phi (+-3 deg) and to the bed's and side walls' friction (+-0.1), the granular run at dp = 0.02 m, "
-                      "the Bingham runs at dp = 0.02 and 0.0167 m, and the Bingham run's penalty-stiffness sensitivity");
+                      "the Bingham runs at dp = 0.02 and 0.0167 m, the Bingham run's penalty-stiffness sensitivity, and both rows with "
+                      "a plate 1.5 m high, which no sand overtops");
   // Regression: every run's measured numbers at 1e-9, so that a change of the flow shows even
   // while the gates fail (or pass) either way; the extended runs' in a series of their own.
   std::vector<std::vector<double>> keys, extended_keys;
-  for (const auto* v : {&granular, &sensitivity, &bingham, &kp})
+  for (const auto* v : {&granular, &sensitivity, &bingham, &kp, &tall})
     for (const FlumeRun& f : *v) {
-      const bool extended = v == &sensitivity || f.dp != dp0 || f.kp_factor != 1.0;
+      const bool extended = v == &sensitivity || v == &tall || f.dp != dp0 || f.kp_factor != 1.0;
       (extended ? extended_keys : keys)
           .push_back({f.material == "drucker_prager" ? 1.0 : 0.0, f.dp, f.kp_factor, f.phi, f.bed_mu, f.side_mu,
                       static_cast<double>(f.steps), f.peak, f.peak_time, f.raw_peak, f.onset, f.late, f.imbalance,
