@@ -60,7 +60,7 @@ struct FlumeRun {
   double peak = 0.0, peak_time = 0.0, raw_peak = 0.0, onset = NAN, late = 0.0;
   double imbalance = 0.0, moved = 0.0, wall_s = 0.0, cost_ns = 0.0;
   double mass = 0.0, height_at_plate = 0.0, max_speed_end = 0.0;
-  double held_mass = 0.0, over_mass = 0.0;  // at the end: the sand before the plate, and the sand that went over it
+  double held_mass = 0.0, over_mass = 0.0;  // at the end: the sand before the plate, and the rest (over it)
   double plate_height = 0.0;                // m
   std::vector<double> late_x;  // each surface's mean along-slope force over the last 0.2 s [N]
   long particles = 0, steps = 0;
@@ -68,6 +68,13 @@ struct FlumeRun {
   int threads = 0;
   std::vector<double> time, force, smooth;
 };
+
+// A force's mean over rows [a, b] of the series: its impulse's change over that time (the
+// measurement above); the sample at a where the span is empty.
+double mean_from_impulse(const std::vector<double>& impulse, const std::vector<double>& time,
+                         const std::vector<double>& force, std::size_t a, std::size_t b) {
+  return b > a ? (impulse[b] - impulse[a]) / (time[b] - time[a]) : force[a];
+}
 
 // One run of a scene of the case: dp, the penalty stiffness's factor on the default rule, and
 // further overrides (the sensitivities).
@@ -114,7 +121,7 @@ FlumeRun run_flume(const CaseContext& ctx, const std::string& scene_file, double
   f.smooth.assign(n, 0.0);
   for (std::size_t i = 0; i < n; ++i) {
     const long a = std::max(0L, static_cast<long>(i) - half), b = std::min(static_cast<long>(n) - 1, static_cast<long>(i) + half);
-    f.smooth[i] = b > a ? (impulse[b] - impulse[a]) / (f.time[b] - f.time[a]) : f.force[i];
+    f.smooth[i] = mean_from_impulse(impulse, f.time, f.force, static_cast<std::size_t>(a), static_cast<std::size_t>(b));
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (std::isnan(f.onset) && f.smooth[i] > onset_threshold) f.onset = f.time[i];
@@ -126,9 +133,8 @@ FlumeRun run_flume(const CaseContext& ctx, const std::string& scene_file, double
   std::size_t first_late = n - 1;
   while (first_late > 0 && f.time[first_late - 1] >= f.time.back() - late_window) --first_late;
   for (const std::string& name : surface_names) {
-    const auto jx = s.values("impulse_" + name + "_x [N s]");
-    const double span = f.time.back() - f.time[first_late];
-    f.late_x.push_back(span > 0.0 ? (jx.back() - jx[first_late]) / span : 0.0);
+    const auto fx = s.values("force_" + name + "_x [N]");
+    f.late_x.push_back(mean_from_impulse(s.values("impulse_" + name + "_x [N s]"), f.time, fx, first_late, n - 1));
   }
   f.late = f.late_x.front();
   // The deposit at the end: its mean depth against the plate (the particles' lattice volume
@@ -140,17 +146,14 @@ FlumeRun run_flume(const CaseContext& ctx, const std::string& scene_file, double
   const auto v = read_hdf5_dataset(last, "/nodes/velocity").values;
   constexpr double strip = 0.1, width = 0.3;  // m: along the flume, and the flume's width
   const double particle_mass = rho0 * dp * dp * dp;
-  f.over_mass = static_cast<double>(removed) * particle_mass;
   for (std::size_t i = 0; 3 * i < x.size(); ++i) {
-    if (x[3 * i] >= plate_x) {
-      f.over_mass += particle_mass;  // beyond the plate, on its way out
-      continue;
-    }
+    if (x[3 * i] >= plate_x) continue;  // beyond the plate, on its way out
     f.held_mass += particle_mass;
     if (x[3 * i] > plate_x - strip) f.height_at_plate += dp * dp * dp / (strip * width);
     f.max_speed_end = std::max(f.max_speed_end, std::sqrt(v[3 * i] * v[3 * i] + v[3 * i + 1] * v[3 * i + 1] + v[3 * i + 2] * v[3 * i + 2]));
   }
   f.mass = static_cast<double>(f.particles) * particle_mass;
+  f.over_mass = f.mass - f.held_mass;  // removed, or beyond the plate
   return f;
 }
 
